@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.22)
+project(raycast VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RAYCAST_BUILD_TESTS "Build the tests" ON)
+option(RAYCAST_BUILD_BENCH "Build the micro benchmarks" ON)
+option(RAYCAST_NATIVE "Optimise for this machine's CPU (-march=native); off keeps any x86-64" OFF)
+option(RAYCAST_WERROR "Treat warnings as errors" OFF)
+
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 QUIET CONFIG)
+
+# Warnings and floating-point rules, collected on one interface target.
+add_library(raycast_options INTERFACE)
+target_compile_options(raycast_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                                 -Wold-style-cast -Wcast-align
+                                                 # No fused multiply-add: watertight mesh tests rely on
+                                                 # edge functions being computed the same way twice.
+                                                 -ffp-contract=off)
+if(RAYCAST_WERROR)
+  target_compile_options(raycast_options INTERFACE -Werror)
+endif()
+if(RAYCAST_NATIVE)
+  target_compile_options(raycast_options INTERFACE -march=native)
+endif()
+
+file(GLOB_RECURSE RAYCAST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(raycast STATIC ${RAYCAST_SOURCES})
+add_library(raycast::raycast ALIAS raycast)
+target_include_directories(raycast
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fmt TBB::tbb)
+
+file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
+add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
+set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
+target_link_libraries(raycast_cli PRIVATE raycast raycast_options fmt::fmt nlohmann_json::nlohmann_json)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(raycast_cli PRIVATE CLI11::CLI11)
+endif()
+
+add_executable(embed_example examples/embed/embed.cpp)
+target_link_libraries(embed_example PRIVATE raycast::raycast)
+
+if(RAYCAST_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB_RECURSE RAYCAST_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*_test.cpp)
+  add_executable(raycast_tests ${RAYCAST_TEST_SOURCES})
+  target_include_directories(raycast_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(raycast_tests PRIVATE raycast raycast_options fmt::fmt TBB::tbb GTest::gtest_main
+                                              nlohmann_json::nlohmann_json)
+  target_compile_definitions(raycast_tests PRIVATE RAYCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                   RAYCAST_BINARY="$<TARGET_FILE:raycast_cli>")
+  add_dependencies(raycast_tests raycast_cli)
+  include(GoogleTest)
+  gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(RAYCAST_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_executable(raycast_microbench bench/micro/primitives_bench.cpp)
+    target_include_directories(raycast_microbench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(raycast_microbench PRIVATE raycast raycast_options benchmark::benchmark)
+  endif()
+endif()
+
+# Installation: headers, the library and an exported raycast::raycast target
+# so that find_package(raycast) works.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS raycast EXPORT raycastTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS raycast_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/raycast DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT raycastTargets NAMESPACE raycast:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raycast)
+configure_package_config_file(cmake/raycastConfig.cmake.in ${PROJECT_BINARY_DIR}/raycastConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raycast)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/raycastConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/raycastConfig.cmake ${PROJECT_BINARY_DIR}/raycastConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/raycast)

@@ -1,0 +1,63 @@
+// The CSG tree as a flat pre-order array, evaluated along a ray without
+// recursion (Roth: "recursion can be simulated using static arrays as
+// stacks").
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "csg/span_list.hpp"
+#include "geometry/primitive.hpp"
+
+namespace raycast {
+
+enum class CsgKind : uint8_t { kPrimitive, kUnion, kIntersection, kDifference, kEmpty };
+
+/// One node of the flattened tree. Node i's subtree is the index range
+/// [i, end); its first child (if any) is i + 1 and each child's `end` is the
+/// next child's index. Difference is the first child minus all the others.
+struct CsgNode {
+  CsgKind kind = CsgKind::kEmpty;
+  uint32_t end = 0;
+  uint32_t primitive = 0;  // kPrimitive: index into CsgTree::primitives
+  Box box;                 // world bounds of everything the subtree can contain
+};
+
+struct CsgTree {
+  std::vector<CsgNode> nodes;  // nodes[0] is the root; empty vector = empty scene
+  std::vector<Primitive> primitives;
+  std::vector<Mesh> meshes;
+  uint32_t depth = 0;  // longest root-to-leaf path, in nodes
+};
+
+/// The tolerance for one ray (see SpanTolerance): relative to the ray
+/// origin's magnitude, in units of t.
+SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir);
+
+/// Per-thread working memory for evaluating rays: the explicit stacks of
+/// frames and span lists. Reused across rays so that, once warm, evaluation
+/// allocates nothing.
+class CsgEvaluator {
+ public:
+  /// Every span of the ray inside the solid, t within [ray.t_min, ray.t_max].
+  void all_spans(const CsgTree& tree, const RayD& ray, SpanList& out);
+  /// The first span's entry only. Returns false on a miss. hit.t_in may equal
+  /// ray.t_min with hit.in = kNone when the ray starts inside the solid;
+  /// hit.t_out is not meaningful.
+  bool first_hit(const CsgTree& tree, const RayD& ray, Span& hit);
+
+ private:
+  struct Frame {
+    uint32_t node;
+    uint32_t next_child;  // 0 until the node has started
+    uint32_t slot;        // index of this node's result list in lists_
+    double t0, t1;
+    bool first_only;
+  };
+  void evaluate(const CsgTree& tree, const RayD& ray, bool first_only);
+
+  std::vector<Frame> frames_;
+  std::vector<SpanList> lists_;
+};
+
+}  // namespace raycast

@@ -1,0 +1,58 @@
+// Primitive solids: one flat record per primitive, dispatched by a switch
+// (no virtual call per primitive on the per-ray path).
+//
+// Each primitive lives in its own local frame with a cached affine transform;
+// a ray is mapped into that frame without renormalising, so local t equals
+// world t (Roth's combined transforms).
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "csg/span_list.hpp"
+#include "geometry/mesh.hpp"
+#include "math/box.hpp"
+
+namespace raycast {
+
+enum class PrimitiveType : uint8_t {
+  kBlock,      // local box [lo, hi]; faces 0..5 = -x, +x, -y, +y, -z, +z
+  kSphere,     // radius p[0] about the origin; face 0
+  kCylinder,   // z in [0, h=p[0]], radius p[1] at z=0, p[2] at z=h; faces side, bottom, top
+  kTorus,      // around Z, major radius p[0], minor p[1]; face 0
+  kHalfspace,  // { x : n·x <= offset }, n = p[0..2], offset = p[3]; face 0
+  kQuadric,    // POV-Ray's quadric A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J < 0,
+               // p[0..9] = A..J, clipped by the local box; face 0 the quadric, 1..6 the box faces
+  kMesh,       // closed triangle mesh `mesh`; face = triangle index (Mesh::face_of gives the polygon)
+};
+
+std::string_view primitive_type_name(PrimitiveType type);
+/// The name of a face of a primitive type ("side", "+x", "face 3", ...).
+std::string face_name(PrimitiveType type, uint32_t face);
+
+struct Primitive {
+  PrimitiveType type = PrimitiveType::kSphere;
+  Transform xf;      // world_from_local and local_from_world
+  Box local_box;     // local bounds (infinite for a half-space)
+  Box world_box;     // world bounds, from local_box under xf
+  double p[10] = {};
+  uint32_t mesh = 0;      // kMesh: index into the scene's meshes
+  uint32_t material = 0;  // index into the scene's materials
+  uint32_t node = 0;      // the scene node it came from (names, paths, source location)
+};
+
+/// Fills `out` with every span of the world ray inside the primitive with t in
+/// [t0, t1]; a span cut off by t0 or t1 has SurfaceRef::kNone at that end.
+/// `id` is the primitive's own index, recorded in the surface references.
+void intersect_primitive(const Primitive& prim, uint32_t id, const std::vector<Mesh>& meshes, const Vec3& o,
+                         const Vec3& d, double t0, double t1, const SpanTolerance& tol, SpanList& out);
+
+/// Outward unit normal in world space at world point `p` on face `face`.
+Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t face, const Vec3& p);
+
+/// Inside test in the local frame (used by tests and by classification of
+/// sub-intervals): true when the local point is strictly inside.
+bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& meshes, const Vec3& p);
+
+}  // namespace raycast

@@ -1,0 +1,133 @@
+#include <fstream>
+#include <sstream>
+#include <tbb/parallel_for.h>
+
+#include "scene/scene_impl.hpp"
+
+namespace raycast {
+
+namespace {
+
+// Each thread keeps its stacks across calls so that a warm query allocates
+// nothing (the per-ray path is sacred).
+CsgEvaluator& thread_evaluator() {
+  thread_local CsgEvaluator evaluator;
+  return evaluator;
+}
+
+RayD to_internal(const Ray& r) { return RayD{r.origin, r.dir, r.t_min, r.t_max}; }
+
+// Normals point out of the solid: against the ray where it enters, along it
+// where it leaves. Orienting by role covers the flipped surfaces that a
+// difference exposes without tracking a flip bit.
+SurfacePoint resolve(const Scene::Impl& s, const RayD& ray, double t, const SurfaceRef& ref, bool entering) {
+  SurfacePoint sp;
+  sp.t = t;
+  sp.point = ray.origin + t * ray.dir;
+  if (!ref.is_surface()) return sp;
+  sp.primitive = static_cast<int>(ref.primitive);
+  sp.face = static_cast<int>(ref.face);
+  Vec3 n = primitive_normal(s.tree.primitives[ref.primitive], s.tree.meshes, ref.face, sp.point);
+  const double along = dot(n, ray.dir);
+  if ((entering && along > 0) || (!entering && along < 0)) n = -n;
+  sp.normal = n;
+  return sp;
+}
+
+int material_of(const Scene::Impl& s, const SurfaceRef& ref) {
+  return ref.is_surface() ? static_cast<int>(s.tree.primitives[ref.primitive].material) : 0;
+}
+
+void collect_segments(const Scene::Impl& s, const Ray& ray, SpanList& spans, std::vector<Segment>& out) {
+  const RayD r = to_internal(ray);
+  thread_evaluator().all_spans(s.tree, r, spans);
+  for (const Span& span : spans) {
+    Segment seg;
+    seg.in = resolve(s, r, span.t_in, span.in, true);
+    seg.out = resolve(s, r, span.t_out, span.out, false);
+    // A segment that starts inside takes the material of what it leaves by.
+    seg.material = span.in.is_surface() ? material_of(s, span.in) : material_of(s, span.out);
+    out.push_back(seg);
+  }
+}
+
+}  // namespace
+
+Scene::Scene(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+
+Scene Scene::from_string(std::string_view text, const std::string& name) { return Scene(build_scene(text, name)); }
+
+Scene Scene::load_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(FileLoc{path, 0, 0}, "cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw Error(FileLoc{path, 0, 0}, "cannot read file");
+  return from_string(text.str(), path);
+}
+
+Hit Scene::first_hit(const Ray& ray) const {
+  const RayD r = to_internal(ray);
+  Span span;
+  Hit hit;
+  if (!thread_evaluator().first_hit(impl_->tree, r, span)) return hit;
+  hit.hit = true;
+  hit.surface = resolve(*impl_, r, span.t_in, span.in, true);
+  hit.material = material_of(*impl_, span.in);
+  return hit;
+}
+
+std::vector<Segment> Scene::segments(const Ray& ray) const {
+  thread_local SpanList spans;
+  std::vector<Segment> out;
+  collect_segments(*impl_, ray, spans, out);
+  return out;
+}
+
+void Scene::first_hits(std::span<const Ray> rays, std::span<Hit> hits) const {
+  if (hits.size() != rays.size()) throw Error("first_hits: hits.size() must equal rays.size()");
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i < range.end(); ++i) hits[i] = first_hit(rays[i]);
+  });
+}
+
+void Scene::segments(std::span<const Ray> rays, std::vector<Segment>& segments, std::vector<size_t>& offsets) const {
+  // Each block of rays fills its own vector; they are joined in ray order.
+  constexpr size_t kBlock = 256;
+  const size_t blocks = (rays.size() + kBlock - 1) / kBlock;
+  std::vector<std::vector<Segment>> block_segments(blocks);
+  std::vector<std::vector<size_t>> block_counts(blocks);
+  tbb::parallel_for(size_t{0}, blocks, [&](size_t b) {
+    thread_local SpanList spans;
+    const size_t end = std::min(rays.size(), (b + 1) * kBlock);
+    for (size_t i = b * kBlock; i < end; ++i) {
+      const size_t before = block_segments[b].size();
+      collect_segments(*impl_, rays[i], spans, block_segments[b]);
+      block_counts[b].push_back(block_segments[b].size() - before);
+    }
+  });
+  segments.clear();
+  offsets.assign(1, 0);
+  for (size_t b = 0; b < blocks; ++b) {
+    segments.insert(segments.end(), block_segments[b].begin(), block_segments[b].end());
+    for (size_t c : block_counts[b]) offsets.push_back(offsets.back() + c);
+  }
+}
+
+Bounds Scene::bounds() const { return impl_->bounds; }
+SceneStats Scene::stats() const { return impl_->stats; }
+int Scene::primitive_count() const { return static_cast<int>(impl_->tree.primitives.size()); }
+const PrimitiveInfo& Scene::primitive(int index) const { return impl_->primitive_info.at(static_cast<size_t>(index)); }
+std::string Scene::face_name(int primitive, int face) const {
+  const Primitive& prim = impl_->tree.primitives.at(static_cast<size_t>(primitive));
+  if (prim.type == PrimitiveType::kMesh)
+    return "face " + std::to_string(impl_->tree.meshes[prim.mesh].face_of(static_cast<uint32_t>(face)));
+  return raycast::face_name(prim.type, static_cast<uint32_t>(face));
+}
+const std::vector<Material>& Scene::materials() const { return impl_->materials; }
+const std::vector<Light>& Scene::lights() const { return impl_->lights; }
+const Camera& Scene::camera() const { return impl_->camera; }
+const Color& Scene::background() const { return impl_->background; }
+const std::vector<std::string>& Scene::regions() const { return impl_->regions; }
+
+}  // namespace raycast

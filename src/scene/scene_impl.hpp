@@ -1,0 +1,32 @@
+// The data behind raycast::Scene: the flattened CSG tree and what the scene
+// file said about materials, lights and the camera.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "csg/csg_tree.hpp"
+#include "raycast/scene.hpp"
+
+namespace raycast {
+
+struct Scene::Impl {
+  CsgTree tree;
+  std::vector<PrimitiveInfo> primitive_info;  // parallel to tree.primitives
+  std::vector<Material> materials;            // [0] is the default
+  std::vector<Light> lights;
+  Camera camera;
+  Color background{0.0, 0.0, 0.0, 1.0};
+  std::vector<std::string> regions;
+  SceneStats stats;
+  Bounds bounds;
+};
+
+/// Builds a scene from scene-language text (src/scene/scene_builder.cpp).
+std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name);
+
+/// Looks up an SVG/CSS colour name as OpenSCAD's color("name") accepts it
+/// (case-insensitive). Returns false when the name is unknown.
+bool lookup_color_name(std::string_view name, Color& out);
+
+}  // namespace raycast
