@@ -76,7 +76,7 @@ struct Light {
 
 struct Camera {
   bool present = false;  // false: the scene had no camera(...) node
-  Vec3 eye{0, 0, 10}, center{0, 0, 0}, up{0, 0, 1};
+  Vec3 eye{10, -10, 10}, center{0, 0, 0}, up{0, 0, 1};
   double fov = 45;  // vertical field of view, degrees (perspective)
   bool orthographic = false;
   double height = 10;  // full view height in world units (orthographic)

@@ -59,7 +59,8 @@ class SpanList {
   /// than the tolerance is dropped; one that starts within the tolerance of
   /// the previous end is merged into it.
   void append(const Span& s, const SpanTolerance& tol) {
-    if (!(s.t_out - s.t_in > tol.at(s.t_out))) return;
+    // (An infinite end, a half-space's, is measured at the finite one.)
+    if (!(s.t_out - s.t_in > tol.at(std::isfinite(s.t_out) ? s.t_out : s.t_in))) return;
     if (!spans_.empty() && s.t_in - spans_.back().t_out <= tol.at(s.t_in)) {
       if (s.t_out > spans_.back().t_out) {
         spans_.back().t_out = s.t_out;

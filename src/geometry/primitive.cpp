@@ -161,7 +161,8 @@ void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const
 
 void intersect_torus_prim(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
                           const SpanTolerance& tol, SpanList& out) {
-  if (!clip_to_box(prim.local_box, o, d, t0, t1)) return;
+  // No clip to the local box first: the box touches the torus at its outer
+  // equator, and intersect_torus bounds the ray itself.
   TorusSpan spans[2];
   const int n = intersect_torus(prim.p[0], prim.p[1], o, d, t0, t1, spans);
   for (int i = 0; i < n; ++i) {
@@ -239,7 +240,9 @@ void intersect_mesh(const Mesh& mesh, uint32_t id, const Vec3& o, const Vec3& d,
   if (!clip_to_box(mesh.bounds(), o, d, b0, b1) || b0 > t1 || b1 < t0) return;
   thread_local std::vector<Breakpoint> crossings;
   crossings.clear();
-  mesh.for_each_crossing(o, d, b0, b1, [&](double t, uint32_t tri) { crossings.push_back({t, tri}); });
+  // The whole line: a crossing exactly on the box may round to either side
+  // of the box's own entry parameter.
+  mesh.for_each_crossing(o, d, -kInf, kInf, [&](double t, uint32_t tri) { crossings.push_back({t, tri}); });
   std::sort(crossings.begin(), crossings.end(), [](const Breakpoint& a, const Breakpoint& b) { return a.t < b.t; });
   for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
     Span s{crossings[i].t, crossings[i + 1].t, {id, crossings[i].face}, {id, crossings[i + 1].face}};

@@ -102,23 +102,32 @@ bool Mat4::is_finite() const {
 }
 
 std::optional<Mat4> Mat4::inverse() const {
-  const double det = determinant3();
+  // Work on the linear part scaled to entries of at most 1, so that neither
+  // scale(1e300) overflows the determinant nor scale(1e-6) underflows it.
+  double big = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) big = std::max(big, std::fabs(m[i][j]));
+  if (!(big > 0) || !std::isfinite(big)) return std::nullopt;
+  Mat4 a = *this;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a.m[i][j] /= big;
+  const double det = a.determinant3();
   // Compare against the product of the column norms (Hadamard's bound), so
   // the test is scale-free: scale(1e-6) is fine, a flattened matrix is not.
   double bound = 1;
-  for (int j = 0; j < 3; ++j) bound *= std::sqrt(m[0][j] * m[0][j] + m[1][j] * m[1][j] + m[2][j] * m[2][j]);
+  for (int j = 0; j < 3; ++j) bound *= std::sqrt(a.m[0][j] * a.m[0][j] + a.m[1][j] * a.m[1][j] + a.m[2][j] * a.m[2][j]);
   if (!std::isfinite(det) || bound == 0 || std::fabs(det) <= 1e-12 * bound) return std::nullopt;
-  const double inv_det = 1.0 / det;
+  const double inv_det = 1.0 / (det * big);  // the inverse of the unscaled matrix is adj(a) / (det(a)·big)
   Mat4 r;
-  r.m[0][0] = (m[1][1] * m[2][2] - m[1][2] * m[2][1]) * inv_det;
-  r.m[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) * inv_det;
-  r.m[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) * inv_det;
-  r.m[1][0] = (m[1][2] * m[2][0] - m[1][0] * m[2][2]) * inv_det;
-  r.m[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) * inv_det;
-  r.m[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) * inv_det;
-  r.m[2][0] = (m[1][0] * m[2][1] - m[1][1] * m[2][0]) * inv_det;
-  r.m[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * inv_det;
-  r.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * inv_det;
+  r.m[0][0] = (a.m[1][1] * a.m[2][2] - a.m[1][2] * a.m[2][1]) * inv_det;
+  r.m[0][1] = (a.m[0][2] * a.m[2][1] - a.m[0][1] * a.m[2][2]) * inv_det;
+  r.m[0][2] = (a.m[0][1] * a.m[1][2] - a.m[0][2] * a.m[1][1]) * inv_det;
+  r.m[1][0] = (a.m[1][2] * a.m[2][0] - a.m[1][0] * a.m[2][2]) * inv_det;
+  r.m[1][1] = (a.m[0][0] * a.m[2][2] - a.m[0][2] * a.m[2][0]) * inv_det;
+  r.m[1][2] = (a.m[0][2] * a.m[1][0] - a.m[0][0] * a.m[1][2]) * inv_det;
+  r.m[2][0] = (a.m[1][0] * a.m[2][1] - a.m[1][1] * a.m[2][0]) * inv_det;
+  r.m[2][1] = (a.m[0][1] * a.m[2][0] - a.m[0][0] * a.m[2][1]) * inv_det;
+  r.m[2][2] = (a.m[0][0] * a.m[1][1] - a.m[0][1] * a.m[1][0]) * inv_det;
   const Vec3 t{m[0][3], m[1][3], m[2][3]};
   const Vec3 it = r.direction(t);
   r.m[0][3] = -it.x;

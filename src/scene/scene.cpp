@@ -30,7 +30,7 @@ SurfacePoint resolve(const Scene::Impl& s, const RayD& ray, double t, const Surf
   Vec3 n = primitive_normal(s.tree.primitives[ref.primitive], s.tree.meshes, ref.face, sp.point);
   const double along = dot(n, ray.dir);
   if ((entering && along > 0) || (!entering && along < 0)) n = -n;
-  sp.normal = n;
+  sp.normal = n + Vec3{0, 0, 0};  // + 0 turns -0 into 0 for printing
   return sp;
 }
 

@@ -130,7 +130,6 @@ struct State {
   Mat4 world_from_local;
   uint32_t material = 0;
   int region = -1;
-  std::string path;
 };
 
 class SceneBuilder {
@@ -144,7 +143,7 @@ class SceneBuilder {
     const std::vector<int>& roots = ast_.roots;
     if (roots.size() == 1 && is_group(ast_.nodes[static_cast<size_t>(roots[0])])) region_level_parent_ = roots[0];
     for (auto it = roots.rbegin(); it != roots.rend(); ++it)
-      pending_.push_back({*it, 0, State{Mat4::identity(), 0, -1, ""}, 0});
+      pending_.push_back({*it, 0, State{Mat4::identity(), 0, -1}, 0});
     // Children get their indices in order; slot numbers are filled in as
     // each BuildNode is created, so the stack keeps the child order.
     for (size_t i = 0; i < roots.size(); ++i) build_nodes_[0].children.push_back(0);
@@ -164,6 +163,14 @@ class SceneBuilder {
     State state;
     size_t child_slot;  // position in parent's children
   };
+
+  // OpenSCAD nodes that raycast does not read yet.
+  static bool is_later_feature(std::string_view name) {
+    static constexpr std::string_view kLater[] = {"linear_extrude", "rotate_extrude", "import", "circle", "square",
+                                                  "polygon", "hull", "minkowski", "offset", "text", "surface",
+                                                  "projection", "resize", "roof"};
+    return std::find(std::begin(kLater), std::end(kLater), name) != std::end(kLater);
+  }
 
   static bool is_group(const scad::Node& n) { return n.name == "group" || n.name == "union"; }
 
@@ -200,9 +207,6 @@ class SceneBuilder {
     const scad::Node& n = ast_.nodes[static_cast<size_t>(p.ast_node)];
     ++out_.stats.nodes[n.name];
     State state = p.state;
-    const size_t sibling = p.child_slot;
-    state.path = state.path.empty() ? fmt::format("{}[{}]", n.name, sibling)
-                                    : fmt::format("{}/{}[{}]", state.path, n.name, sibling);
     const bool setting = n.name == "camera" || n.name == "light" || n.name == "background";
     if (p.state.region < 0 && !setting && (region_level_parent_ < 0 || n.parent == region_level_parent_)) {
       state.region = static_cast<int>(out_.regions.size());
@@ -227,19 +231,19 @@ class SceneBuilder {
       Args args(n, {});
       op = CsgKind::kIntersection;
     } else if (name == "multmatrix") {
-      state.world_from_local = state.world_from_local * checked(multmatrix(Args(n, {"m"})), n);
+      state.world_from_local = checked(state.world_from_local * multmatrix(Args(n, {"m"})), n);
     } else if (name == "translate") {
       Args args(n, {"v"});
-      state.world_from_local = state.world_from_local * checked(Mat4::translate(args.vec3("v").value_or(Vec3{})), n);
+      state.world_from_local = checked(state.world_from_local * Mat4::translate(args.vec3("v").value_or(Vec3{})), n);
     } else if (name == "rotate") {
-      state.world_from_local = state.world_from_local * checked(rotation(Args(n, {"a", "v"})), n);
+      state.world_from_local = checked(state.world_from_local * rotation(Args(n, {"a", "v"})), n);
     } else if (name == "scale") {
-      state.world_from_local = state.world_from_local * checked(scaling(Args(n, {"v"})), n);
+      state.world_from_local = checked(state.world_from_local * scaling(Args(n, {"v"})), n);
     } else if (name == "mirror") {
       Args args(n, {"v"});
       const Vec3 v = args.vec3("v").value_or(Vec3{1, 0, 0});
       if (!(dot(v, v) > 0)) throw Error(n.loc, "mirror(): the normal vector must not be zero");
-      state.world_from_local = state.world_from_local * Mat4::mirror(v);
+      state.world_from_local = checked(state.world_from_local * Mat4::mirror(v), n);
     } else if (name == "color") {
       Args args(n, {"c", "alpha"});
       Material m = out_.materials[state.material];
@@ -264,7 +268,7 @@ class SceneBuilder {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});
       return;
     }
-    if (!n.children.empty())
+    if (!n.children.empty() && !is_later_feature(name))
       throw Error(n.loc, fmt::format("{}() is a primitive and takes no children", name));
     std::optional<Primitive> prim = primitive(n);
     if (!prim) {  // a zero-size primitive: empty, as in OpenSCAD
@@ -280,8 +284,24 @@ class SceneBuilder {
     out_.tree.primitives.push_back(*prim);
     ++out_.stats.primitives[name];
     out_.primitive_info.push_back(
-        PrimitiveInfo{name, state.path, n.loc, static_cast<int>(state.material), std::max(state.region, 0), last_facets_});
+        PrimitiveInfo{name, node_path(p.ast_node), n.loc, static_cast<int>(state.material), std::max(state.region, 0), last_facets_});
     add_build_node(p, BuildNode{CsgKind::kPrimitive, true, index, {}});
+  }
+
+  // "difference[0]/cube[1]": names and child positions from the root, the
+  // last kShown levels only (a path 100,000 levels deep helps nobody).
+  std::string node_path(int ast_node) const {
+    constexpr int kShown = 8;
+    std::vector<std::string> parts;
+    for (int i = ast_node; i >= 0 && parts.size() <= kShown; i = ast_.nodes[static_cast<size_t>(i)].parent) {
+      const scad::Node& n = ast_.nodes[static_cast<size_t>(i)];
+      const std::vector<int>& siblings = n.parent >= 0 ? ast_.nodes[static_cast<size_t>(n.parent)].children : ast_.roots;
+      const auto pos = std::find(siblings.begin(), siblings.end(), i) - siblings.begin();
+      parts.push_back(fmt::format("{}[{}]", n.name, pos));
+    }
+    std::string path = parts.size() > kShown ? "…" : "";
+    for (size_t k = std::min<size_t>(parts.size(), kShown); k-- > 0;) path += (path.empty() ? "" : "/") + parts[k];
+    return path;
   }
 
   static Box sphere_box(const Primitive& prim) {
@@ -566,12 +586,8 @@ class SceneBuilder {
       return prim;
     }
     if (name == "polyhedron") return polyhedron(Args(n, {"points", "faces", "convexity", "triangles"}));
-    static constexpr std::string_view kLater[] = {"linear_extrude", "rotate_extrude", "import", "circle", "square",
-                                                  "polygon", "hull", "minkowski", "offset", "text", "surface",
-                                                  "projection", "resize", "roof"};
-    for (std::string_view later : kLater)
-      if (name == later)
-        throw Error(n.loc, fmt::format("{}() is not supported yet (only 3-D primitives and operators are)", name));
+    if (is_later_feature(name))
+      throw Error(n.loc, fmt::format("{}() is not supported yet (only 3-D primitives and operators are)", name));
     throw Error(n.loc, fmt::format("unknown node '{}'", name));
   }
 

@@ -1,0 +1,146 @@
+// The raycast binary as a user runs it: exit codes, messages, outputs.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out;  // stdout and stderr together
+};
+
+Result shell(const std::string& cmd) {
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int st = pclose(pipe);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+const std::string kBinary = RAYCAST_BINARY;
+
+// stdout and stderr together
+Result run(const std::string& args) { return shell(kBinary + " " + args + " 2>&1"); }
+// stdout only
+Result run_stdout(const std::string& args) { return shell(kBinary + " " + args + " 2>/dev/null"); }
+
+const std::string kExamples = std::string(RAYCAST_SOURCE_DIR) + "/examples/";
+
+std::string temp_scene(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(Cli, QueryUjointJson) {
+  // Up through the lower yoke's arm at x = 3.5: the arm (-3 .. -0.6), the
+  // pin of the cross in the hole (-0.5 .. 0.5), the arm again (0.6 .. 1.5).
+  const Result r = run_stdout("query " + kExamples + "ujoint.csg --origin 3.5,0,-20 --dir 0,0,1 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& segs = j["segments"];
+  ASSERT_EQ(segs.size(), 3u);
+  const double want[3][2] = {{-3, -0.6}, {-0.5, 0.5}, {0.6, 1.5}};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(segs[i]["in"]["point"][2].get<double>(), want[i][0], 1e-12);
+    EXPECT_NEAR(segs[i]["out"]["point"][2].get<double>(), want[i][1], 1e-12);
+    EXPECT_NEAR(segs[i]["t_in"].get<double>(), want[i][0] + 20, 1e-12);
+    EXPECT_NEAR(segs[i]["thickness"].get<double>(), want[i][1] - want[i][0], 1e-12);
+  }
+  EXPECT_EQ(segs[0]["material"], "steel");
+  EXPECT_EQ(segs[1]["material"], "bronze");
+  EXPECT_EQ(segs[0]["in"]["type"], "cube");
+  EXPECT_EQ(segs[0]["in"]["face"], "-z");
+  EXPECT_NEAR(segs[0]["in"]["normal"][2].get<double>(), -1, 1e-15);
+  EXPECT_EQ(segs[1]["in"]["type"], "cylinder");
+  EXPECT_EQ(j["ray"]["dir"][2], 1.0);
+}
+
+TEST(Cli, QueryAlongThePinAndTextOutput) {
+  const Result r = run_stdout("query " + kExamples + "ujoint.csg --origin -20,0,0 --dir 2,0,0");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("1 segment"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("t 8 .. 12"), std::string::npos) << r.out;   // t in units of |dir| = 2
+  EXPECT_NE(r.out.find("thickness 8"), std::string::npos) << r.out;  // distance
+  EXPECT_NE(r.out.find("material bronze"), std::string::npos);
+}
+
+TEST(Cli, InfoUjoint) {
+  const Result r = run_stdout("info " + kExamples + "ujoint.csg --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["primitives"]["cube"], 7);
+  EXPECT_EQ(j["primitives"]["cylinder"], 10);
+  EXPECT_EQ(j["primitive_count"], 17);
+  EXPECT_EQ(j["nodes"]["difference"], 2);
+  EXPECT_EQ(j["depth"], 8);
+  const double want[2][3] = {{-4, -4, -12}, {4, 4, 12}};
+  for (int k = 0; k < 2; ++k)
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(j["bounds"][k][a].get<double>(), want[k][a], 1e-7);
+  EXPECT_EQ(j["regions"].size(), 2u);
+}
+
+TEST(Cli, InfoOnEveryExample) {
+  for (const char* name : {"ujoint.csg", "primitives.csg", "drilled_plate.csg"}) {
+    const Result r = run_stdout(std::string("info ") + kExamples + name + " --json");
+    ASSERT_EQ(r.status, 0) << name << r.out;
+    EXPECT_TRUE(nlohmann::json::accept(r.out)) << name;
+  }
+  // The plate: 40 x 30 x 6.
+  const auto j = nlohmann::json::parse(run_stdout("info " + kExamples + "drilled_plate.csg --json").out);
+  EXPECT_NEAR(j["bounds"][1][0].get<double>(), 40, 1e-7);
+}
+
+TEST(Cli, UnboundedSceneBounds) {
+  const std::string path = temp_scene("half.csg", "halfspace(normal = [0, 0, 1]);");
+  const auto j = nlohmann::json::parse(run_stdout("info " + path + " --json").out);
+  EXPECT_EQ(j["bounded"], false);
+  EXPECT_TRUE(j["bounds"][0][0].is_null());
+}
+
+TEST(Cli, BadSceneExitsOneWithLocation) {
+  const std::string path = temp_scene("bad.csg", "union() {\n  cube(1);\n  spher(2);\n}\n");
+  const Result r = run("info " + path);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, "raycast: error: " + path + ":3:3: unknown node 'spher'\n");
+}
+
+TEST(Cli, MissingFileExitsOne) {
+  const Result r = run("info /nonexistent.csg");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out.rfind("raycast: error: /nonexistent.csg: cannot open file", 0), 0u) << r.out;
+}
+
+TEST(Cli, BadUsageExitsTwo) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_EQ(run("query " + kExamples + "ujoint.csg --origin 0,0,0").status, 2);  // --dir missing
+  const Result bad_vec = run("query " + kExamples + "ujoint.csg --origin 0,0 --dir 1,0,0");
+  EXPECT_EQ(bad_vec.status, 2);
+  EXPECT_NE(bad_vec.out.find("--origin: expected three finite numbers"), std::string::npos) << bad_vec.out;
+  EXPECT_EQ(run("query " + kExamples + "ujoint.csg --origin 0,0,nan --dir 1,0,0").status, 2);
+  EXPECT_EQ(run("query " + kExamples + "ujoint.csg --origin 0,0,0 --dir 0,0,0").status, 2);
+  EXPECT_EQ(run("info --no-such-flag x.csg").status, 2);
+}
+
+TEST(Cli, HelpAndVersionExitZero) {
+  EXPECT_EQ(run("--help").status, 0);
+  EXPECT_EQ(run("--version").status, 0);
+  EXPECT_EQ(run("query --help").status, 0);
+}
+
+TEST(Cli, SceneFromStandardInput) {
+  const Result r = shell("echo 'sphere(1);' | " + kBinary + " query - --origin -5,0,0 --dir 1,0,0 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["segments"].size(), 1u);
+}
+
+}  // namespace

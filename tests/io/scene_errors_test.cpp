@@ -1,0 +1,120 @@
+// Bad scenes give one clear error with file, line and column; never a crash,
+// a hang or a silently wrong scene.
+#include <gtest/gtest.h>
+
+#include "support/scene_helpers.hpp"
+
+namespace raycast {
+namespace {
+
+using testing::load_error;
+
+struct BadScene {
+  const char* text;
+  const char* expected;  // the start of what() ("bad.csg:LINE:COL: ...") or a substring
+  // Test names show the scene text rather than the bytes of the struct.
+  friend void PrintTo(const BadScene& b, std::ostream* os) { *os << b.text; }
+};
+
+class SceneErrors : public ::testing::TestWithParam<BadScene> {};
+
+TEST_P(SceneErrors, ReportsFileLineColumnAndReason) {
+  const std::string err = load_error(GetParam().text);
+  ASSERT_FALSE(err.empty()) << "loaded without error: " << GetParam().text;
+  EXPECT_NE(err.find(GetParam().expected), std::string::npos) << "got: " << err;
+  EXPECT_EQ(err.rfind("bad.csg:", 0), 0u) << err;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, SceneErrors,
+    ::testing::Values(
+        // Syntax
+        BadScene{"cube(1)", "bad.csg:1:8:"},
+        BadScene{"cube(1;", "bad.csg:1:7:"},
+        BadScene{"union() {\n cube(1);\n", "not closed"},
+        BadScene{"cube(1);\n}", "bad.csg:2:1:"},
+        BadScene{"cube(size = nan);", "nan"},
+        BadScene{"cube(size = 1e999);", "out of range"},
+        BadScene{"x = 3;", "bad.csg:1:"},
+        // Unknown things
+        BadScene{"cubee(1);", "bad.csg:1:1: unknown node 'cubee'"},
+        BadScene{"cube(sise = 1);", "bad.csg:1:6: unknown argument 'sise' for cube()"},
+        BadScene{"cube(1, true, 3);", "at most 2 positional"},
+        BadScene{"cube(size = 1, size = 2);", "given twice"},
+        BadScene{"linear_extrude(height = 1) square(1);", "not supported yet"},
+        // Wrong types and counts
+        BadScene{"cube(size = \"big\");", "bad.csg:1:13: cube(): 'size' must be a vector of 3 numbers, found a string"},
+        BadScene{"cube(size = [1, 2]);", "a vector of 3 numbers, found a vector of 2"},
+        BadScene{"sphere(r = [1]);", "'r' must be a number"},
+        BadScene{"cube(1, center = \"yes\");", "true or false"},
+        BadScene{"translate([1, 2, 3, 4]) cube(1);", "vector of 2 or 3 numbers"},
+        BadScene{"multmatrix([[1, 0, 0], [0, 1, 0]]) cube(1);", "4x4"},
+        BadScene{"color(\"notacolour\") cube(1);", "unknown colour name"},
+        BadScene{"color(\"#12345\") cube(1);", "bad hex colour"},
+        BadScene{"color([1, 2, 0]) cube(1);", "between 0 and 1"},
+        BadScene{"polyhedron(points = [[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces = [[0, 1, 5]]);", "not a point number"},
+        BadScene{"polyhedron(points = [[0, 0, 0], [1, 0, 0]], faces = [[0, 1]]);", "fewer than 3 points"},
+        BadScene{"quadric(coefficients = [1, 1, 1]);", "a vector of 10 numbers"},
+        BadScene{"quadric(coefficients = [1, 1, 1, 0, 0, 0, 0, 0, 0, -1]);", "'bounds'"},
+        BadScene{"cube(1) { sphere(1); }", "takes no children"},
+        // Bad values
+        BadScene{"cube(-1);", "bad.csg:1:6: cube(): 'size' must not be negative"},
+        BadScene{"sphere(r = -2);", "must not be negative"},
+        BadScene{"cylinder(h = -1, r = 1);", "'h' must not be negative"},
+        BadScene{"torus(R = 0, r = 1);", "'R' must be positive"},
+        BadScene{"halfspace(normal = [0, 0, 0]);", "must not be zero"},
+        BadScene{"scale([1, 0, 1]) cube(1);", "bad.csg:1:1: scale(): the transform is singular"},
+        BadScene{"multmatrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1]]) cube(1);", "singular"},
+        BadScene{"multmatrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]) cube(1);", "bottom row"},
+        BadScene{"scale([1e300, 1e300, 1e300]) scale([1e300, 1, 1]) cube(1);", "not finite"},
+        BadScene{"mirror([0, 0, 0]) cube(1);", "must not be zero"},
+        BadScene{"rotate(a = 30, v = [0, 0, 0]) cube(1);", "must not be zero"},
+        BadScene{"material(density = 0) cube(1);", "'density' must be positive"},
+        BadScene{"material(ambient = 2) cube(1);", "between 0 and 1"},
+        BadScene{"camera(eye = [0, 0, 1], center = [0, 0, 1]);", "must differ"},
+        BadScene{"camera(eye = [0, 0, 5], center = [0, 0, 0], up = [0, 0, 1]);", "parallel"},
+        BadScene{"camera(fov = 200);", "between 0 and 180"},
+        BadScene{"camera(projection = \"fisheye\");", "\"perspective\" or \"ortho\""},
+        BadScene{"light(color = [1, 1, 1]);", "exactly one of 'position'"},
+        BadScene{"camera(); camera();", "already has a camera"}));
+
+TEST(SceneErrors, MissingFileNamesTheFile) {
+  try {
+    Scene::load_file("/nonexistent/scene.csg");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.csg"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+TEST(SceneErrors, ZeroSizesAreEmptyNotErrors) {
+  // As in OpenSCAD: a zero-size primitive is no geometry at all.
+  EXPECT_EQ(load_error("cube(0); sphere(0); cylinder(h = 0, r = 1);"), "");
+  EXPECT_TRUE(Scene::from_string("cube([1, 0, 1]);").bounds().empty);
+  EXPECT_TRUE(Scene::from_string("").bounds().empty);
+}
+
+TEST(SceneErrors, AcceptsWhatOpenscadWrites) {
+  const std::string text = R"(
+    group() {
+      render(convexity = 2) {
+        difference() {
+          cube(size = [10, 10, 10], center = true);
+          cylinder($fn = 0, $fa = 12, $fs = 2, h = 20, r1 = 3, r2 = 3, center = true);
+        }
+      }
+      color([1, 0, 0, 1]) multmatrix([[1, 0, 0, 10], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]) sphere($fn = 0, $fa = 12, $fs = 2, r = 2);
+      %cube(5);
+      *sphere(50);
+    }
+  )";
+  EXPECT_EQ(load_error(text), "");
+  const Scene scene = Scene::from_string(text);
+  EXPECT_EQ(scene.primitive_count(), 3);  // % and * subtrees are not part of the solid
+  EXPECT_EQ(scene.primitive(1).facets.at("$fa"), 12);
+  EXPECT_NEAR(scene.materials()[scene.primitive(2).material].color.r, 1, 0);
+}
+
+}  // namespace
+}  // namespace raycast
