@@ -1,6 +1,7 @@
 // raycast info: what a scene holds.
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -64,7 +65,8 @@ void run_info(const InfoOptions& opt) {
 
 void add_info_command(CLI::App& app) {
   auto opt = std::make_shared<InfoOptions>();
-  CLI::App* cmd = app.add_subcommand("info", "Count a scene's nodes and primitives, give its depth and bounds");
+  CLI::App* cmd =
+      app.add_subcommand("info", "Count a scene's nodes and primitives, give its depth and bounds");
   cmd->add_option("scene", opt->scene, "Scene file (- for standard input)")->required();
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->callback([opt] { run_info(*opt); });

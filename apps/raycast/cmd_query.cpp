@@ -1,6 +1,7 @@
 // raycast query: the whole segment list along one ray, like BRL-CAD's nirt.
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -50,8 +51,8 @@ std::string text_end(const Scene& scene, const SurfacePoint& sp) {
   if (sp.primitive < 0) return fmt::format("{}  (inside: the ray starts or ends here)", point);
   const PrimitiveInfo& info = scene.primitive(sp.primitive);
   return fmt::format("{}  {} #{} face {}  normal ({:.4g}, {:.4g}, {:.4g})  {} (line {})", point, info.type,
-                     sp.primitive, scene.face_name(sp.primitive, sp.face), sp.normal.x, sp.normal.y, sp.normal.z,
-                     info.path, info.loc.line);
+                     sp.primitive, scene.face_name(sp.primitive, sp.face), sp.normal.x, sp.normal.y,
+                     sp.normal.z, info.path, info.loc.line);
 }
 
 void run_query(const QueryOptions& opt) {
@@ -68,18 +69,19 @@ void run_query(const QueryOptions& opt) {
     out["segments"] = nlohmann::json::array();
     for (const Segment& s : segments) {
       const double thickness = (s.out.t - s.in.t) * scale;
-      out["segments"].push_back({{"t_in", s.in.t},
-                                 {"t_out", std::isfinite(s.out.t) ? nlohmann::json(s.out.t) : nlohmann::json(nullptr)},
-                                 {"in", json_end(scene, s.in)},
-                                 {"out", json_end(scene, s.out)},
-                                 {"material", material_name(scene, s.material)},
-                                 {"thickness", std::isfinite(thickness) ? nlohmann::json(thickness) : nlohmann::json(nullptr)}});
+      out["segments"].push_back(
+          {{"t_in", s.in.t},
+           {"t_out", std::isfinite(s.out.t) ? nlohmann::json(s.out.t) : nlohmann::json(nullptr)},
+           {"in", json_end(scene, s.in)},
+           {"out", json_end(scene, s.out)},
+           {"material", material_name(scene, s.material)},
+           {"thickness", std::isfinite(thickness) ? nlohmann::json(thickness) : nlohmann::json(nullptr)}});
     }
     fmt::print("{}\n", out.dump(2));
     return;
   }
-  fmt::print("ray origin ({:.6g}, {:.6g}, {:.6g}) dir ({:.6g}, {:.6g}, {:.6g}): {} segment{}\n", origin.x, origin.y,
-             origin.z, dir.x, dir.y, dir.z, segments.size(), segments.size() == 1 ? "" : "s");
+  fmt::print("ray origin ({:.6g}, {:.6g}, {:.6g}) dir ({:.6g}, {:.6g}, {:.6g}): {} segment{}\n", origin.x,
+             origin.y, origin.z, dir.x, dir.y, dir.z, segments.size(), segments.size() == 1 ? "" : "s");
   for (size_t i = 0; i < segments.size(); ++i) {
     const Segment& s = segments[i];
     fmt::print("{:3}  t {:.9g} .. {:.9g}  thickness {:.9g}  material {}\n", i + 1, s.in.t, s.out.t,

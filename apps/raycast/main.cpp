@@ -1,8 +1,9 @@
 // raycast: CSG ray casting from the command line.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
-#include <fmt/format.h>
 #include <iostream>
 #include <iterator>
 #include <sstream>

@@ -59,7 +59,7 @@ struct Color {
 
 /// Surface and mass properties (the scene language's material(...) node).
 struct Material {
-  std::string name;  // "" for the default material
+  std::string name;                  // "" for the default material
   Color color{0.98, 0.84, 0.36, 1};  // OpenSCAD's default face colour
   double ambient = 0.1, diffuse = 0.7, specular = 0.3, shininess = 40;
   double reflect = 0, transmit = 0, ior = 1;
@@ -123,7 +123,8 @@ class Scene {
   void first_hits(std::span<const Ray> rays, std::span<Hit> hits) const;
   /// Segments of every ray, flattened: ray i's segments are
   /// segments[offsets[i] .. offsets[i+1]). offsets gets rays.size() + 1 entries.
-  void segments(std::span<const Ray> rays, std::vector<Segment>& segments, std::vector<size_t>& offsets) const;
+  void segments(std::span<const Ray> rays, std::vector<Segment>& segments,
+                std::vector<size_t>& offsets) const;
 
   Bounds bounds() const;
   SceneStats stats() const;

@@ -32,8 +32,8 @@ void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_onl
       if (!clip_to_box(node.box, ray.origin, ray.dir, t0, t1) || node.kind == CsgKind::kEmpty) {
         finished = true;
       } else if (node.kind == CsgKind::kPrimitive) {
-        intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.meshes, ray.origin, ray.dir, t0,
-                            t1, tol, acc);
+        intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.meshes, ray.origin, ray.dir,
+                            t0, t1, tol, acc);
         finished = true;
       } else {
         // Children see the range clipped to this node's box: clipping
@@ -77,8 +77,7 @@ void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_onl
       continue;
     }
     // Descend into the next child.
-    const Frame child{f.next_child, 0, f.slot + 1, f.t0, f.t1,
-                      f.first_only && node.kind == CsgKind::kUnion};
+    const Frame child{f.next_child, 0, f.slot + 1, f.t0, f.t1, f.first_only && node.kind == CsgKind::kUnion};
     frames_.push_back(child);
   }
 }

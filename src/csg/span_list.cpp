@@ -8,9 +8,12 @@ namespace {
 
 bool classify(SetOp op, bool in_a, bool in_b) {
   switch (op) {
-    case SetOp::kUnion: return in_a || in_b;
-    case SetOp::kIntersection: return in_a && in_b;
-    case SetOp::kDifference: return in_a && !in_b;
+    case SetOp::kUnion:
+      return in_a || in_b;
+    case SetOp::kIntersection:
+      return in_a && in_b;
+    case SetOp::kDifference:
+      return in_a && !in_b;
   }
   return false;
 }
@@ -86,4 +89,3 @@ void combine(SetOp op, const SpanList& a, const SpanList& b, const SpanTolerance
 }
 
 }  // namespace raycast
-

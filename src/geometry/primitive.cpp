@@ -1,8 +1,9 @@
 #include "geometry/primitive.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 
 #include "geometry/torus_intersect.hpp"
 #include "math/polynomial.hpp"
@@ -11,13 +12,20 @@ namespace raycast {
 
 std::string_view primitive_type_name(PrimitiveType type) {
   switch (type) {
-    case PrimitiveType::kBlock: return "cube";
-    case PrimitiveType::kSphere: return "sphere";
-    case PrimitiveType::kCylinder: return "cylinder";
-    case PrimitiveType::kTorus: return "torus";
-    case PrimitiveType::kHalfspace: return "halfspace";
-    case PrimitiveType::kQuadric: return "quadric";
-    case PrimitiveType::kMesh: return "polyhedron";
+    case PrimitiveType::kBlock:
+      return "cube";
+    case PrimitiveType::kSphere:
+      return "sphere";
+    case PrimitiveType::kCylinder:
+      return "cylinder";
+    case PrimitiveType::kTorus:
+      return "torus";
+    case PrimitiveType::kHalfspace:
+      return "halfspace";
+    case PrimitiveType::kQuadric:
+      return "quadric";
+    case PrimitiveType::kMesh:
+      return "polyhedron";
   }
   return "?";
 }
@@ -25,14 +33,20 @@ std::string_view primitive_type_name(PrimitiveType type) {
 std::string face_name(PrimitiveType type, uint32_t face) {
   static constexpr const char* kBoxFaces[6] = {"-x", "+x", "-y", "+y", "-z", "+z"};
   switch (type) {
-    case PrimitiveType::kBlock: return face < 6 ? kBoxFaces[face] : "?";
-    case PrimitiveType::kCylinder: return face == 0 ? "side" : (face == 1 ? "bottom" : "top");
+    case PrimitiveType::kBlock:
+      return face < 6 ? kBoxFaces[face] : "?";
+    case PrimitiveType::kCylinder:
+      return face == 0 ? "side" : (face == 1 ? "bottom" : "top");
     case PrimitiveType::kQuadric:
-      return face == 0 ? std::string("surface") : (face <= 6 ? fmt::format("bounds {}", kBoxFaces[face - 1]) : "?");
-    case PrimitiveType::kMesh: return fmt::format("triangle {}", face);
-    case PrimitiveType::kHalfspace: return "plane";
+      return face == 0 ? std::string("surface")
+                       : (face <= 6 ? fmt::format("bounds {}", kBoxFaces[face - 1]) : "?");
+    case PrimitiveType::kMesh:
+      return fmt::format("triangle {}", face);
+    case PrimitiveType::kHalfspace:
+      return "plane";
     case PrimitiveType::kSphere:
-    case PrimitiveType::kTorus: return "surface";
+    case PrimitiveType::kTorus:
+      return "surface";
   }
   return "?";
 }
@@ -133,8 +147,8 @@ void intersect_sphere(const Primitive& prim, uint32_t id, const Vec3& o, const V
   if (tin < tout) out.append({tin, tout, in, outr}, tol);
 }
 
-void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
-                        const SpanTolerance& tol, SpanList& out) {
+void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0,
+                        double t1, const SpanTolerance& tol, SpanList& out) {
   const double h = prim.p[0], r1 = prim.p[1], r2 = prim.p[2];
   if (!clip_to_box(prim.local_box, o, d, t0, t1)) return;
   // Shift the parameter to the middle of the clipped range so the
@@ -142,7 +156,7 @@ void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const
   const double shift = 0.5 * (t0 + t1);
   const Vec3 q = o + shift * d;
   const double k = (r2 - r1) / h;  // radius slope dρ/dz
-  const double rq = r1 + k * q.z;   // radius at the shifted origin's height
+  const double rq = r1 + k * q.z;  // radius at the shifted origin's height
   Breakpoint bp[4];
   int n = add_quadratic_roots(d.x * d.x + d.y * d.y - k * k * d.z * d.z,
                               2 * (q.x * d.x + q.y * d.y - k * d.z * rq), q.x * q.x + q.y * q.y - rq * rq, 0,
@@ -159,8 +173,8 @@ void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const
   spans_from_breakpoints(bp, n, t0, t1, id, inside, tol, out);
 }
 
-void intersect_torus_prim(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
-                          const SpanTolerance& tol, SpanList& out) {
+void intersect_torus_prim(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0,
+                          double t1, const SpanTolerance& tol, SpanList& out) {
   // No clip to the local box first: the box touches the torus at its outer
   // equator, and intersect_torus bounds the ray itself.
   TorusSpan spans[2];
@@ -172,8 +186,8 @@ void intersect_torus_prim(const Primitive& prim, uint32_t id, const Vec3& o, con
   }
 }
 
-void intersect_halfspace(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
-                         const SpanTolerance& tol, SpanList& out) {
+void intersect_halfspace(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0,
+                         double t1, const SpanTolerance& tol, SpanList& out) {
   const Vec3 n{prim.p[0], prim.p[1], prim.p[2]};
   const double offset = prim.p[3];
   const double denom = dot(n, d);
@@ -185,12 +199,16 @@ void intersect_halfspace(const Primitive& prim, uint32_t id, const Vec3& o, cons
   const double t = -level / denom;
   if (denom < 0) {  // going inwards: inside after t
     if (t >= t1) return;
-    if (t >= t0) out.append({t, t1, {id, 0}, {}}, tol);
-    else out.append({t0, t1, {}, {}}, tol);
+    if (t >= t0)
+      out.append({t, t1, {id, 0}, {}}, tol);
+    else
+      out.append({t0, t1, {}, {}}, tol);
   } else {
     if (t <= t0) return;
-    if (t <= t1) out.append({t0, t, {}, {id, 0}}, tol);
-    else out.append({t0, t1, {}, {}}, tol);
+    if (t <= t1)
+      out.append({t0, t, {}, {id, 0}}, tol);
+    else
+      out.append({t0, t1, {}, {}}, tol);
   }
 }
 
@@ -243,7 +261,8 @@ void intersect_mesh(const Mesh& mesh, uint32_t id, const Vec3& o, const Vec3& d,
   // The whole line: a crossing exactly on the box may round to either side
   // of the box's own entry parameter.
   mesh.for_each_crossing(o, d, -kInf, kInf, [&](double t, uint32_t tri) { crossings.push_back({t, tri}); });
-  std::sort(crossings.begin(), crossings.end(), [](const Breakpoint& a, const Breakpoint& b) { return a.t < b.t; });
+  std::sort(crossings.begin(), crossings.end(),
+            [](const Breakpoint& a, const Breakpoint& b) { return a.t < b.t; });
   for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
     Span s{crossings[i].t, crossings[i + 1].t, {id, crossings[i].face}, {id, crossings[i + 1].face}};
     if (s.t_out <= t0 || s.t_in >= t1) continue;
@@ -267,13 +286,27 @@ void intersect_primitive(const Primitive& prim, uint32_t id, const std::vector<M
   const Vec3 o = prim.xf.local_from_world.point(wo);
   const Vec3 d = prim.xf.local_from_world.direction(wd);
   switch (prim.type) {
-    case PrimitiveType::kBlock: intersect_block(prim, id, o, d, t0, t1, tol, out); break;
-    case PrimitiveType::kSphere: intersect_sphere(prim, id, o, d, t0, t1, tol, out); break;
-    case PrimitiveType::kCylinder: intersect_cylinder(prim, id, o, d, t0, t1, tol, out); break;
-    case PrimitiveType::kTorus: intersect_torus_prim(prim, id, o, d, t0, t1, tol, out); break;
-    case PrimitiveType::kHalfspace: intersect_halfspace(prim, id, o, d, t0, t1, tol, out); break;
-    case PrimitiveType::kQuadric: intersect_quadric(prim, id, o, d, t0, t1, tol, out); break;
-    case PrimitiveType::kMesh: intersect_mesh(meshes[prim.mesh], id, o, d, t0, t1, tol, out); break;
+    case PrimitiveType::kBlock:
+      intersect_block(prim, id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kSphere:
+      intersect_sphere(prim, id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kCylinder:
+      intersect_cylinder(prim, id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kTorus:
+      intersect_torus_prim(prim, id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kHalfspace:
+      intersect_halfspace(prim, id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kQuadric:
+      intersect_quadric(prim, id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kMesh:
+      intersect_mesh(meshes[prim.mesh], id, o, d, t0, t1, tol, out);
+      break;
   }
 }
 
@@ -287,7 +320,9 @@ Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, ui
       n[axis] = (face & 1) ? 1 : -1;
       break;
     }
-    case PrimitiveType::kSphere: n = p; break;
+    case PrimitiveType::kSphere:
+      n = p;
+      break;
     case PrimitiveType::kCylinder: {
       if (face == 1) {
         n = {0, 0, -1};
@@ -301,8 +336,12 @@ Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, ui
       }
       break;
     }
-    case PrimitiveType::kTorus: n = torus_normal(prim.p[0], prim.p[1], p); break;
-    case PrimitiveType::kHalfspace: n = {prim.p[0], prim.p[1], prim.p[2]}; break;
+    case PrimitiveType::kTorus:
+      n = torus_normal(prim.p[0], prim.p[1], p);
+      break;
+    case PrimitiveType::kHalfspace:
+      n = {prim.p[0], prim.p[1], prim.p[2]};
+      break;
     case PrimitiveType::kQuadric: {
       if (face == 0) {
         const double* c = prim.p;
@@ -315,7 +354,9 @@ Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, ui
       }
       break;
     }
-    case PrimitiveType::kMesh: n = meshes[prim.mesh].triangle_normal(face); break;
+    case PrimitiveType::kMesh:
+      n = meshes[prim.mesh].triangle_normal(face);
+      break;
   }
   return prim.xf.normal_to_world(n);
 }
@@ -325,7 +366,8 @@ bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& me
   switch (prim.type) {
     case PrimitiveType::kBlock:
       return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
-    case PrimitiveType::kSphere: return dot(p, p) < prim.p[0] * prim.p[0];
+    case PrimitiveType::kSphere:
+      return dot(p, p) < prim.p[0] * prim.p[0];
     case PrimitiveType::kCylinder: {
       const double rho = prim.p[1] + (prim.p[2] - prim.p[1]) * p.z / prim.p[0];
       return p.z > 0 && p.z < prim.p[0] && p.x * p.x + p.y * p.y < rho * rho;
@@ -334,14 +376,16 @@ bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& me
       const double q = std::sqrt(p.x * p.x + p.y * p.y) - prim.p[0];
       return q * q + p.z * p.z < prim.p[1] * prim.p[1];
     }
-    case PrimitiveType::kHalfspace: return prim.p[0] * p.x + prim.p[1] * p.y + prim.p[2] * p.z < prim.p[3];
+    case PrimitiveType::kHalfspace:
+      return prim.p[0] * p.x + prim.p[1] * p.y + prim.p[2] * p.z < prim.p[3];
     case PrimitiveType::kQuadric:
       return quadric_value(prim.p, p) < 0 && p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y &&
              p.z > b.lo.z && p.z < b.hi.z;
     case PrimitiveType::kMesh: {
       // Parity of crossings along +x (a ray from the point).
       int count = 0;
-      meshes[prim.mesh].for_each_crossing(p, {1, 0.3137, 0.1713}, 0, kInf, [&](double, uint32_t) { ++count; });
+      meshes[prim.mesh].for_each_crossing(p, {1, 0.3137, 0.1713}, 0, kInf,
+                                          [&](double, uint32_t) { ++count; });
       return (count & 1) != 0;
     }
   }

@@ -33,9 +33,9 @@ std::string face_name(PrimitiveType type, uint32_t face);
 
 struct Primitive {
   PrimitiveType type = PrimitiveType::kSphere;
-  Transform xf;      // world_from_local and local_from_world
-  Box local_box;     // local bounds (infinite for a half-space)
-  Box world_box;     // world bounds, from local_box under xf
+  Transform xf;   // world_from_local and local_from_world
+  Box local_box;  // local bounds (infinite for a half-space)
+  Box world_box;  // world bounds, from local_box under xf
   double p[10] = {};
   uint32_t mesh = 0;      // kMesh: index into the scene's meshes
   uint32_t material = 0;  // index into the scene's materials

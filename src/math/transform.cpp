@@ -90,7 +90,8 @@ Mat4 operator*(const Mat4& a, const Mat4& b) {
 }
 
 double Mat4::determinant3() const {
-  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+         m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
@@ -115,7 +116,8 @@ std::optional<Mat4> Mat4::inverse() const {
   // Compare against the product of the column norms (Hadamard's bound), so
   // the test is scale-free: scale(1e-6) is fine, a flattened matrix is not.
   double bound = 1;
-  for (int j = 0; j < 3; ++j) bound *= std::sqrt(a.m[0][j] * a.m[0][j] + a.m[1][j] * a.m[1][j] + a.m[2][j] * a.m[2][j]);
+  for (int j = 0; j < 3; ++j)
+    bound *= std::sqrt(a.m[0][j] * a.m[0][j] + a.m[1][j] * a.m[1][j] + a.m[2][j] * a.m[2][j]);
   if (!std::isfinite(det) || bound == 0 || std::fabs(det) <= 1e-12 * bound) return std::nullopt;
   const double inv_det = 1.0 / (det * big);  // the inverse of the unscaled matrix is adj(a) / (det(a)·big)
   Mat4 r;

@@ -59,7 +59,9 @@ struct Transform {
   Mat4 local_from_world;
 
   /// Maps a local-frame normal to the world frame (inverse transpose), normalised.
-  Vec3 normal_to_world(const Vec3& n_local) const { return normalize(local_from_world.transpose_direction(n_local)); }
+  Vec3 normal_to_world(const Vec3& n_local) const {
+    return normalize(local_from_world.transpose_direction(n_local));
+  }
 };
 
 }  // namespace raycast

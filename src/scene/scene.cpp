@@ -1,6 +1,7 @@
+#include <tbb/parallel_for.h>
+
 #include <fstream>
 #include <sstream>
-#include <tbb/parallel_for.h>
 
 #include "scene/scene_impl.hpp"
 
@@ -55,7 +56,9 @@ void collect_segments(const Scene::Impl& s, const Ray& ray, SpanList& spans, std
 
 Scene::Scene(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
 
-Scene Scene::from_string(std::string_view text, const std::string& name) { return Scene(build_scene(text, name)); }
+Scene Scene::from_string(std::string_view text, const std::string& name) {
+  return Scene(build_scene(text, name));
+}
 
 Scene Scene::load_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -86,12 +89,14 @@ std::vector<Segment> Scene::segments(const Ray& ray) const {
 
 void Scene::first_hits(std::span<const Ray> rays, std::span<Hit> hits) const {
   if (hits.size() != rays.size()) throw Error("first_hits: hits.size() must equal rays.size()");
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t i = range.begin(); i < range.end(); ++i) hits[i] = first_hit(rays[i]);
-  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 256),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      for (size_t i = range.begin(); i < range.end(); ++i) hits[i] = first_hit(rays[i]);
+                    });
 }
 
-void Scene::segments(std::span<const Ray> rays, std::vector<Segment>& segments, std::vector<size_t>& offsets) const {
+void Scene::segments(std::span<const Ray> rays, std::vector<Segment>& segments,
+                     std::vector<size_t>& offsets) const {
   // Each block of rays fills its own vector; they are joined in ray order.
   constexpr size_t kBlock = 256;
   const size_t blocks = (rays.size() + kBlock - 1) / kBlock;
@@ -117,7 +122,9 @@ void Scene::segments(std::span<const Ray> rays, std::vector<Segment>& segments, 
 Bounds Scene::bounds() const { return impl_->bounds; }
 SceneStats Scene::stats() const { return impl_->stats; }
 int Scene::primitive_count() const { return static_cast<int>(impl_->tree.primitives.size()); }
-const PrimitiveInfo& Scene::primitive(int index) const { return impl_->primitive_info.at(static_cast<size_t>(index)); }
+const PrimitiveInfo& Scene::primitive(int index) const {
+  return impl_->primitive_info.at(static_cast<size_t>(index));
+}
 std::string Scene::face_name(int primitive, int face) const {
   const Primitive& prim = impl_->tree.primitives.at(static_cast<size_t>(primitive));
   if (prim.type == PrimitiveType::kMesh)

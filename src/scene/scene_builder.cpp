@@ -1,9 +1,10 @@
 // Scene language → Scene::Impl: binds each node's arguments, folds transforms
 // into the primitives, simplifies the CSG tree and flattens it. Every step is
 // a loop over explicit stacks, so a tree 100,000 levels deep is fine.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <optional>
 #include <string_view>
 #include <unordered_map>
@@ -19,12 +20,18 @@ using scad::Value;
 
 std::string describe(const Value& v) {
   switch (v.kind) {
-    case Value::Kind::Undef: return "undef";
-    case Value::Kind::Bool: return "a boolean";
-    case Value::Kind::Number: return "a number";
-    case Value::Kind::String: return "a string";
-    case Value::Kind::Vector: return fmt::format("a vector of {}", v.items.size());
-    case Value::Kind::Range: return "a range";
+    case Value::Kind::Undef:
+      return "undef";
+    case Value::Kind::Bool:
+      return "a boolean";
+    case Value::Kind::Number:
+      return "a number";
+    case Value::Kind::String:
+      return "a string";
+    case Value::Kind::Vector:
+      return fmt::format("a vector of {}", v.items.size());
+    case Value::Kind::Range:
+      return "a range";
   }
   return "a value";
 }
@@ -41,8 +48,8 @@ class Args {
       std::string_view name = arg.name;
       if (name.empty()) {
         if (next >= names.size())
-          throw Error(arg.loc, fmt::format("{}() takes at most {} positional argument{}", node.name, names.size(),
-                                           names.size() == 1 ? "" : "s"));
+          throw Error(arg.loc, fmt::format("{}() takes at most {} positional argument{}", node.name,
+                                           names.size(), names.size() == 1 ? "" : "s"));
         name = names[next++];
       } else if (name[0] == '$') {
         if (arg.value.kind != Value::Kind::Number && arg.value.kind != Value::Kind::Undef)
@@ -70,7 +77,8 @@ class Args {
   const std::map<std::string, double>& facets() const { return facets_; }
 
   [[noreturn]] void fail(const Value& v, std::string_view name, std::string_view expected) const {
-    throw Error(v.loc, fmt::format("{}(): '{}' must be {}, found {}", node_.name, name, expected, describe(v)));
+    throw Error(v.loc,
+                fmt::format("{}(): '{}' must be {}, found {}", node_.name, name, expected, describe(v)));
   }
 
   double number(std::string_view name, double fallback) const {
@@ -94,7 +102,8 @@ class Args {
     return v->string;
   }
   /// A vector of 2 or 3 numbers (z = `z_default` when only 2 are given).
-  static Vec3 vec3_of(const Args& self, const Value& v, std::string_view name, bool allow2 = true, double z_default = 0) {
+  static Vec3 vec3_of(const Args& self, const Value& v, std::string_view name, bool allow2 = true,
+                      double z_default = 0) {
     if (v.kind != Value::Kind::Vector || v.items.size() < (allow2 ? 2u : 3u) || v.items.size() > 3)
       self.fail(v, name, allow2 ? "a vector of 2 or 3 numbers" : "a vector of 3 numbers");
     Vec3 out{0, 0, z_default};
@@ -141,7 +150,8 @@ class SceneBuilder {
     build_nodes_.push_back({});  // the root: an implicit union of the top-level statements
     // Regions: the top-level objects, looking through one enclosing group.
     const std::vector<int>& roots = ast_.roots;
-    if (roots.size() == 1 && is_group(ast_.nodes[static_cast<size_t>(roots[0])])) region_level_parent_ = roots[0];
+    if (roots.size() == 1 && is_group(ast_.nodes[static_cast<size_t>(roots[0])]))
+      region_level_parent_ = roots[0];
     for (auto it = roots.rbegin(); it != roots.rend(); ++it)
       pending_.push_back({*it, 0, State{Mat4::identity(), 0, -1}, 0});
     // Children get their indices in order; slot numbers are filled in as
@@ -166,9 +176,9 @@ class SceneBuilder {
 
   // OpenSCAD nodes that raycast does not read yet.
   static bool is_later_feature(std::string_view name) {
-    static constexpr std::string_view kLater[] = {"linear_extrude", "rotate_extrude", "import", "circle", "square",
-                                                  "polygon", "hull", "minkowski", "offset", "text", "surface",
-                                                  "projection", "resize", "roof"};
+    static constexpr std::string_view kLater[] = {
+        "linear_extrude", "rotate_extrude", "import", "circle",  "square",     "polygon", "hull",
+        "minkowski",      "offset",         "text",   "surface", "projection", "resize",  "roof"};
     return std::find(std::begin(kLater), std::end(kLater), name) != std::end(kLater);
   }
 
@@ -193,13 +203,15 @@ class SceneBuilder {
 
   void push_children(const scad::Node& n, uint32_t self, const State& state) {
     build_nodes_[self].children.assign(n.children.size(), 0);
-    for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) pending_.push_back({*it, self, state, 0});
+    for (auto it = n.children.rbegin(); it != n.children.rend(); ++it)
+      pending_.push_back({*it, self, state, 0});
     fill_slots(self, n.children.size());
   }
 
   Mat4 checked(const Mat4& m, const scad::Node& n) const {
     if (!m.is_finite()) throw Error(n.loc, fmt::format("{}(): the transform is not finite", n.name));
-    if (!m.inverse()) throw Error(n.loc, fmt::format("{}(): the transform is singular (it flattens space)", n.name));
+    if (!m.inverse())
+      throw Error(n.loc, fmt::format("{}(): the transform is singular (it flattens space)", n.name));
     return m;
   }
 
@@ -216,7 +228,8 @@ class SceneBuilder {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});
       return;
     }
-    if (n.modifiers.find('!') != std::string::npos && !show_only_) show_only_ = static_cast<uint32_t>(build_nodes_.size());
+    if (n.modifiers.find('!') != std::string::npos && !show_only_)
+      show_only_ = static_cast<uint32_t>(build_nodes_.size());
 
     const std::string& name = n.name;
     // Operators and wrappers: a node with children, combined by its operator.
@@ -234,7 +247,8 @@ class SceneBuilder {
       state.world_from_local = checked(state.world_from_local * multmatrix(Args(n, {"m"})), n);
     } else if (name == "translate") {
       Args args(n, {"v"});
-      state.world_from_local = checked(state.world_from_local * Mat4::translate(args.vec3("v").value_or(Vec3{})), n);
+      state.world_from_local =
+          checked(state.world_from_local * Mat4::translate(args.vec3("v").value_or(Vec3{})), n);
     } else if (name == "rotate") {
       state.world_from_local = checked(state.world_from_local * rotation(Args(n, {"a", "v"})), n);
     } else if (name == "scale") {
@@ -251,9 +265,9 @@ class SceneBuilder {
       if (args.has("alpha")) m.color.a = args.number("alpha", 1);
       state.material = add_material(std::move(m));
     } else if (name == "material") {
-      state.material = add_material(material(Args(n, {"name", "color", "ambient", "diffuse", "specular", "shininess",
-                                                      "reflect", "transmit", "ior", "density"}),
-                                              out_.materials[state.material]));
+      state.material = add_material(material(Args(n, {"name", "color", "ambient", "diffuse", "specular",
+                                                      "shininess", "reflect", "transmit", "ior", "density"}),
+                                             out_.materials[state.material]));
     } else {
       wrapper = false;
     }
@@ -279,12 +293,14 @@ class SceneBuilder {
     prim->material = state.material;
     prim->xf.world_from_local = state.world_from_local * local_offset_;
     prim->xf.local_from_world = *prim->xf.world_from_local.inverse();
-    prim->world_box = prim->type == PrimitiveType::kSphere ? sphere_box(*prim)
-                                                           : transform_box(prim->xf.world_from_local, prim->local_box);
+    prim->world_box = prim->type == PrimitiveType::kSphere
+                          ? sphere_box(*prim)
+                          : transform_box(prim->xf.world_from_local, prim->local_box);
     out_.tree.primitives.push_back(*prim);
     ++out_.stats.primitives[name];
-    out_.primitive_info.push_back(
-        PrimitiveInfo{name, node_path(p.ast_node), n.loc, static_cast<int>(state.material), std::max(state.region, 0), last_facets_});
+    out_.primitive_info.push_back(PrimitiveInfo{name, node_path(p.ast_node), n.loc,
+                                                static_cast<int>(state.material), std::max(state.region, 0),
+                                                last_facets_});
     add_build_node(p, BuildNode{CsgKind::kPrimitive, true, index, {}});
   }
 
@@ -295,12 +311,14 @@ class SceneBuilder {
     std::vector<std::string> parts;
     for (int i = ast_node; i >= 0 && parts.size() <= kShown; i = ast_.nodes[static_cast<size_t>(i)].parent) {
       const scad::Node& n = ast_.nodes[static_cast<size_t>(i)];
-      const std::vector<int>& siblings = n.parent >= 0 ? ast_.nodes[static_cast<size_t>(n.parent)].children : ast_.roots;
+      const std::vector<int>& siblings =
+          n.parent >= 0 ? ast_.nodes[static_cast<size_t>(n.parent)].children : ast_.roots;
       const auto pos = std::find(siblings.begin(), siblings.end(), i) - siblings.begin();
       parts.push_back(fmt::format("{}[{}]", n.name, pos));
     }
     std::string path = parts.size() > kShown ? "…" : "";
-    for (size_t k = std::min<size_t>(parts.size(), kShown); k-- > 0;) path += (path.empty() ? "" : "/") + parts[k];
+    for (size_t k = std::min<size_t>(parts.size(), kShown); k-- > 0;)
+      path += (path.empty() ? "" : "/") + parts[k];
     return path;
   }
 
@@ -310,7 +328,8 @@ class SceneBuilder {
     const Mat4& m = prim.xf.world_from_local;
     Box b;
     for (int i = 0; i < 3; ++i) {
-      const double h = prim.p[0] * std::sqrt(m.m[i][0] * m.m[i][0] + m.m[i][1] * m.m[i][1] + m.m[i][2] * m.m[i][2]);
+      const double h =
+          prim.p[0] * std::sqrt(m.m[i][0] * m.m[i][0] + m.m[i][1] * m.m[i][1] + m.m[i][2] * m.m[i][2]);
       b.lo[i] = m.m[i][3] - h;
       b.hi[i] = m.m[i][3] + h;
     }
@@ -326,7 +345,8 @@ class SceneBuilder {
     const Value* v = args.get("m");
     if (!v) return Mat4::identity();
     const char* expected = "a 4x4 (or 3x4) matrix of numbers";
-    if (v->kind != Value::Kind::Vector || (v->items.size() != 3 && v->items.size() != 4)) args.fail(*v, "m", expected);
+    if (v->kind != Value::Kind::Vector || (v->items.size() != 3 && v->items.size() != 4))
+      args.fail(*v, "m", expected);
     double rows[4][4] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}};
     for (size_t i = 0; i < v->items.size(); ++i) {
       const Value& row = v->items[i];
@@ -337,7 +357,9 @@ class SceneBuilder {
       }
     }
     if (rows[3][0] != 0 || rows[3][1] != 0 || rows[3][2] != 0 || rows[3][3] != 1)
-      throw Error(v->loc, "multmatrix(): the bottom row must be [0, 0, 0, 1] (projective transforms are not supported)");
+      throw Error(
+          v->loc,
+          "multmatrix(): the bottom row must be [0, 0, 0, 1] (projective transforms are not supported)");
     Mat4 m;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 4; ++j) m.m[static_cast<size_t>(i)][static_cast<size_t>(j)] = rows[i][j];
@@ -371,7 +393,8 @@ class SceneBuilder {
     if (v->kind == Value::Kind::Vector && (v->items.size() == 3 || v->items.size() == 4)) {
       double c[4] = {1, 1, 1, 1};
       for (size_t i = 0; i < v->items.size(); ++i) {
-        if (v->items[i].kind != Value::Kind::Number) args.fail(*v, name, "a colour name, \"#rrggbb\" or [r, g, b, a]");
+        if (v->items[i].kind != Value::Kind::Number)
+          args.fail(*v, name, "a colour name, \"#rrggbb\" or [r, g, b, a]");
         c[i] = v->items[i].number;
         if (c[i] < 0 || c[i] > 1) throw Error(v->items[i].loc, "colour components must be between 0 and 1");
       }
@@ -395,9 +418,11 @@ class SceneBuilder {
       if (hex.size() == 3 || hex.size() == 4) {
         for (size_t i = 0; i < hex.size(); ++i) comps[i] = digit(hex[i]) * 17 / 255.0;
       } else if (hex.size() == 6 || hex.size() == 8) {
-        for (size_t i = 0; i < hex.size() / 2; ++i) comps[i] = (digit(hex[2 * i]) * 16 + digit(hex[2 * i + 1])) / 255.0;
+        for (size_t i = 0; i < hex.size() / 2; ++i)
+          comps[i] = (digit(hex[2 * i]) * 16 + digit(hex[2 * i + 1])) / 255.0;
       } else {
-        throw Error(v.loc, fmt::format("bad hex colour \"{}\" (expected #rgb, #rgba, #rrggbb or #rrggbbaa)", s));
+        throw Error(v.loc,
+                    fmt::format("bad hex colour \"{}\" (expected #rgb, #rgba, #rrggbb or #rrggbbaa)", s));
       }
       return {comps[0], comps[1], comps[2], comps[3]};
     }
@@ -411,7 +436,8 @@ class SceneBuilder {
     m.color = color_argument(args, "color", base.color);
     auto unit = [&](std::string_view key, double fallback) {
       const double x = args.number(key, fallback);
-      if (x < 0 || x > 1) throw Error(args.get(key)->loc, fmt::format("material(): '{}' must be between 0 and 1", key));
+      if (x < 0 || x > 1)
+        throw Error(args.get(key)->loc, fmt::format("material(): '{}' must be between 0 and 1", key));
       return x;
     };
     auto positive = [&](std::string_view key, double fallback) {
@@ -425,7 +451,8 @@ class SceneBuilder {
     m.reflect = unit("reflect", base.reflect);
     m.transmit = unit("transmit", base.transmit);
     m.shininess = args.number("shininess", base.shininess);
-    if (m.shininess < 0) throw Error(args.get("shininess")->loc, "material(): 'shininess' must not be negative");
+    if (m.shininess < 0)
+      throw Error(args.get("shininess")->loc, "material(): 'shininess' must not be negative");
     m.ior = positive("ior", base.ior);
     m.density = positive("density", base.density);
     return m;
@@ -442,10 +469,12 @@ class SceneBuilder {
       c.center = xf.point(args.vec3("center", false).value_or(c.center));
       c.up = xf.direction(args.vec3("up", false).value_or(c.up));
       c.fov = args.number("fov", c.fov);
-      if (!(c.fov > 0 && c.fov < 180)) throw Error(args.get("fov")->loc, "camera(): 'fov' must be between 0 and 180 degrees");
+      if (!(c.fov > 0 && c.fov < 180))
+        throw Error(args.get("fov")->loc, "camera(): 'fov' must be between 0 and 180 degrees");
       const std::string projection = args.string("projection", "perspective");
       if (projection != "perspective" && projection != "ortho")
-        throw Error(args.get("projection")->loc, "camera(): 'projection' must be \"perspective\" or \"ortho\"");
+        throw Error(args.get("projection")->loc,
+                    "camera(): 'projection' must be \"perspective\" or \"ortho\"");
       c.orthographic = projection == "ortho";
       c.height = args.number("height", c.height);
       if (!(c.height > 0)) throw Error(args.get("height")->loc, "camera(): 'height' must be positive");
@@ -459,16 +488,20 @@ class SceneBuilder {
       const auto pos = args.vec3("position", false);
       const auto dir = args.vec3("direction", false);
       if (pos.has_value() == dir.has_value())
-        throw Error(n.loc, "light(): give exactly one of 'position' (a point light) or 'direction' (a distant light)");
+        throw Error(
+            n.loc,
+            "light(): give exactly one of 'position' (a point light) or 'direction' (a distant light)");
       l.directional = dir.has_value();
       if (pos) l.position = xf.point(*pos);
       if (dir) {
-        if (!(dot(*dir, *dir) > 0)) throw Error(args.get("direction")->loc, "light(): 'direction' must not be zero");
+        if (!(dot(*dir, *dir) > 0))
+          throw Error(args.get("direction")->loc, "light(): 'direction' must not be zero");
         l.direction = normalize(xf.direction(*dir));
       }
       l.color = color_argument(args, "color", l.color);
       l.intensity = args.number("intensity", 1);
-      if (l.intensity < 0) throw Error(args.get("intensity")->loc, "light(): 'intensity' must not be negative");
+      if (l.intensity < 0)
+        throw Error(args.get("intensity")->loc, "light(): 'intensity' must not be negative");
       out_.lights.push_back(l);
     } else {
       Args args(n, {"color"});
@@ -478,8 +511,9 @@ class SceneBuilder {
 
   // Throws on a negative size; returns nothing for a zero size (empty).
   static bool check_size(double x, const Args& args, std::string_view name) {
-    if (x < 0) throw Error(args.get(name) ? args.get(name)->loc : args.node().loc,
-                           fmt::format("{}(): '{}' must not be negative", args.node().name, name));
+    if (x < 0)
+      throw Error(args.get(name) ? args.get(name)->loc : args.node().loc,
+                  fmt::format("{}(): '{}' must not be negative", args.node().name, name));
     return x > 0;
   }
 
@@ -493,8 +527,10 @@ class SceneBuilder {
       last_facets_ = args.facets();
       Vec3 size{1, 1, 1};
       if (const Value* v = args.get("size")) {
-        if (v->kind == Value::Kind::Number) size = {v->number, v->number, v->number};
-        else size = Args::vec3_of(args, *v, "size", false);
+        if (v->kind == Value::Kind::Number)
+          size = {v->number, v->number, v->number};
+        else
+          size = Args::vec3_of(args, *v, "size", false);
       }
       bool nonzero = true;
       for (int i = 0; i < 3; ++i) nonzero &= check_size(size[i], args, "size");
@@ -556,7 +592,8 @@ class SceneBuilder {
     if (name == "halfspace") {
       Args args(n, {"normal", "offset"});
       const Vec3 normal = args.vec3("normal", false).value_or(Vec3{0, 0, 1});
-      if (!(length(normal) > 0)) throw Error(args.get("normal")->loc, "halfspace(): 'normal' must not be zero");
+      if (!(length(normal) > 0))
+        throw Error(args.get("normal")->loc, "halfspace(): 'normal' must not be zero");
       const double len = length(normal);
       prim.type = PrimitiveType::kHalfspace;
       prim.p[0] = normal.x / len;
@@ -570,15 +607,18 @@ class SceneBuilder {
       Args args(n, {"coefficients", "bounds"});
       const Value* c = args.get("coefficients");
       if (!c) throw Error(n.loc, "quadric(): 'coefficients' [A, B, C, D, E, F, G, H, I, J] is required");
-      if (c->kind != Value::Kind::Vector || c->items.size() != 10) args.fail(*c, "coefficients", "a vector of 10 numbers");
+      if (c->kind != Value::Kind::Vector || c->items.size() != 10)
+        args.fail(*c, "coefficients", "a vector of 10 numbers");
       for (size_t i = 0; i < 10; ++i) {
         if (c->items[i].kind != Value::Kind::Number) args.fail(*c, "coefficients", "a vector of 10 numbers");
         prim.p[i] = c->items[i].number;
       }
       const Value* b = args.get("bounds");
       if (!b) throw Error(n.loc, "quadric(): 'bounds' [[xmin, ymin, zmin], [xmax, ymax, zmax]] is required");
-      if (b->kind != Value::Kind::Vector || b->items.size() != 2) args.fail(*b, "bounds", "two corner points");
-      const Vec3 lo = Args::vec3_of(args, b->items[0], "bounds", false), hi = Args::vec3_of(args, b->items[1], "bounds", false);
+      if (b->kind != Value::Kind::Vector || b->items.size() != 2)
+        args.fail(*b, "bounds", "two corner points");
+      const Vec3 lo = Args::vec3_of(args, b->items[0], "bounds", false),
+                 hi = Args::vec3_of(args, b->items[1], "bounds", false);
       if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
         throw Error(b->loc, "quadric(): 'bounds' must have min < max on every axis");
       prim.type = PrimitiveType::kQuadric;
@@ -587,7 +627,8 @@ class SceneBuilder {
     }
     if (name == "polyhedron") return polyhedron(Args(n, {"points", "faces", "convexity", "triangles"}));
     if (is_later_feature(name))
-      throw Error(n.loc, fmt::format("{}() is not supported yet (only 3-D primitives and operators are)", name));
+      throw Error(n.loc,
+                  fmt::format("{}() is not supported yet (only 3-D primitives and operators are)", name));
     throw Error(n.loc, fmt::format("unknown node '{}'", name));
   }
 
@@ -612,11 +653,13 @@ class SceneBuilder {
       for (const Value& i : face.items) {
         if (i.kind != Value::Kind::Number || i.number < 0 || i.number != std::floor(i.number) ||
             i.number >= static_cast<double>(vertices.size()))
-          throw Error(i.loc, fmt::format("polyhedron(): face {} has an index that is not a point number 0..{}", f,
-                                         vertices.size() == 0 ? 0 : vertices.size() - 1));
+          throw Error(i.loc,
+                      fmt::format("polyhedron(): face {} has an index that is not a point number 0..{}", f,
+                                  vertices.size() == 0 ? 0 : vertices.size() - 1));
         idx.push_back(static_cast<uint32_t>(i.number));
       }
-      if (idx.size() < 3) throw Error(face.loc, fmt::format("polyhedron(): face {} has fewer than 3 points", f));
+      if (idx.size() < 3)
+        throw Error(face.loc, fmt::format("polyhedron(): face {} has fewer than 3 points", f));
       // A fan; for a planar polygon, even a non-convex one, the fan's
       // overlaps cancel under crossing parity.
       for (size_t k = 1; k + 1 < idx.size(); ++k) {
@@ -687,7 +730,8 @@ void SceneBuilder::simplify_and_flatten() {
       const bool is_first = first;
       first = false;
       if (r == kEmptyGeometry) {
-        if (node.kind == CsgKind::kIntersection || (node.kind == CsgKind::kDifference && is_first)) empty = true;
+        if (node.kind == CsgKind::kIntersection || (node.kind == CsgKind::kDifference && is_first))
+          empty = true;
         continue;
       }
       const auto ri = static_cast<uint32_t>(r);
@@ -704,8 +748,10 @@ void SceneBuilder::simplify_and_flatten() {
     }
     Box b = box[kids[0]];
     for (size_t k = 1; k < kids.size(); ++k) {
-      if (node.kind == CsgKind::kUnion) b = merge(b, box[kids[k]]);
-      else if (node.kind == CsgKind::kIntersection) b = intersect(b, box[kids[k]]);
+      if (node.kind == CsgKind::kUnion)
+        b = merge(b, box[kids[k]]);
+      else if (node.kind == CsgKind::kIntersection)
+        b = intersect(b, box[kids[k]]);
     }
     if (b.empty()) {
       repr[i] = kEmptyGeometry;

@@ -1,12 +1,12 @@
 // The raycast binary as a user runs it: exit codes, messages, outputs.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 
@@ -68,7 +68,7 @@ TEST(Cli, QueryAlongThePinAndTextOutput) {
   const Result r = run_stdout("query " + kExamples + "ujoint.csg --origin -20,0,0 --dir 2,0,0");
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("1 segment"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("t 8 .. 12"), std::string::npos) << r.out;   // t in units of |dir| = 2
+  EXPECT_NE(r.out.find("t 8 .. 12"), std::string::npos) << r.out;    // t in units of |dir| = 2
   EXPECT_NE(r.out.find("thickness 8"), std::string::npos) << r.out;  // distance
   EXPECT_NE(r.out.find("material bronze"), std::string::npos);
 }

@@ -1,9 +1,9 @@
 // CSG classification through the whole evaluator: analytic cases, coincident
 // faces, early outs, deep trees, and random trees against point sampling.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fmt/format.h>
 #include <random>
 
 #include "scene/scene_impl.hpp"
@@ -26,8 +26,9 @@ TEST(Csg, DrilledCubeHasTheHole) {
 }
 
 TEST(Csg, DifferenceIsFirstMinusAllOthers) {
-  const auto segs = cast("difference() { cube([10, 1, 1]); cube([2, 1, 1]); translate([8, 0, 0]) cube([2, 1, 1]); }",
-                         {-5, 0.5, 0.5}, {1, 0, 0});
+  const auto segs =
+      cast("difference() { cube([10, 1, 1]); cube([2, 1, 1]); translate([8, 0, 0]) cube([2, 1, 1]); }",
+           {-5, 0.5, 0.5}, {1, 0, 0});
   ASSERT_EQ(segs.size(), 1u);
   EXPECT_DOUBLE_EQ(segs[0].in.point.x, 2);
   EXPECT_DOUBLE_EQ(segs[0].out.point.x, 8);
@@ -35,7 +36,8 @@ TEST(Csg, DifferenceIsFirstMinusAllOthers) {
 
 TEST(Csg, IntersectionOfThree) {
   const auto segs = cast(
-      "intersection() { cube(4, center = true); sphere(2.5); rotate([0, 90, 0]) cylinder(r = 1, h = 10, center = true); }",
+      "intersection() { cube(4, center = true); sphere(2.5); rotate([0, 90, 0]) cylinder(r = 1, h = 10, "
+      "center = true); }",
       {-10, 0, 0}, {1, 0, 0});
   ASSERT_EQ(segs.size(), 1u);
   EXPECT_DOUBLE_EQ(segs[0].in.point.x, -2);  // the cube's face, inside sphere and cylinder
@@ -87,7 +89,8 @@ TEST(Csg, UnionMergesTouchingSpans) {
 TEST(Csg, FirstHitMatchesFirstSegment) {
   const Scene scene = Scene::from_string(
       "union() { difference() { sphere(3); cube(3.5, center = true); } translate([4, 0, 0]) sphere(1); "
-      "intersection() { translate([0, 4, 0]) cube(2, center = true); translate([0, 4.5, 0]) sphere(1.2); } }");
+      "intersection() { translate([0, 4, 0]) cube(2, center = true); translate([0, 4.5, 0]) sphere(1.2); } "
+      "}");
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   int hits = 0;
@@ -111,7 +114,8 @@ TEST(Csg, BatchQueriesMatchSingleQueries) {
   std::vector<Ray> rays;
   for (int i = 0; i < 2000; ++i) {
     const double a = i * 0.0031;
-    rays.push_back({{30 * std::cos(a * 7), 30 * std::sin(a * 7), -15 + 30 * a / 6.2}, {-std::cos(a * 7), -std::sin(a * 7), 0.1}});
+    rays.push_back({{30 * std::cos(a * 7), 30 * std::sin(a * 7), -15 + 30 * a / 6.2},
+                    {-std::cos(a * 7), -std::sin(a * 7), 0.1}});
   }
   std::vector<Hit> hits(rays.size());
   scene.first_hits(rays, hits);
@@ -146,7 +150,8 @@ TEST(Csg, TreeOneHundredThousandLevelsDeep) {
 
   // Deep, and not simplifiable: a chain of intersections with differences.
   std::string chain;
-  for (int i = 0; i < kDepth; ++i) chain += (i % 2 ? "intersection() { cube(10, center = true);\n" : "difference() {\n");
+  for (int i = 0; i < kDepth; ++i)
+    chain += (i % 2 ? "intersection() { cube(10, center = true);\n" : "difference() {\n");
   chain += "sphere(2);\n";
   for (int i = kDepth; i-- > 0;) chain += (i % 2 ? "}\n" : "translate([100, 0, 0]) cube(1); }\n");
   const Scene deep = Scene::from_string(chain);
@@ -170,10 +175,14 @@ bool classify_point(const Scene::Impl& s, uint32_t node, const Vec3& p) {
   bool first = true, acc = false;
   for (uint32_t c = node + 1; c < n.end; c = s.tree.nodes[c].end) {
     const bool v = classify_point(s, c, p);
-    if (first) acc = v;
-    else if (n.kind == CsgKind::kUnion) acc = acc || v;
-    else if (n.kind == CsgKind::kIntersection) acc = acc && v;
-    else acc = acc && !v;
+    if (first)
+      acc = v;
+    else if (n.kind == CsgKind::kUnion)
+      acc = acc || v;
+    else if (n.kind == CsgKind::kIntersection)
+      acc = acc && v;
+    else
+      acc = acc && !v;
     first = false;
   }
   return acc;
@@ -182,17 +191,26 @@ bool classify_point(const Scene::Impl& s, uint32_t node, const Vec3& p) {
 std::string random_primitive(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   const Vec3 c{1.5 * u(rng), 1.5 * u(rng), 1.5 * u(rng)};
-  const std::string at = fmt::format("translate([{}, {}, {}]) rotate([{}, {}, {}]) scale([{}, {}, {}]) ", c.x, c.y, c.z,
-                                     180 * u(rng), 180 * u(rng), 180 * u(rng), 1 + 0.5 * u(rng), 1 + 0.5 * u(rng),
-                                     1 + 0.5 * u(rng));
+  const std::string at = fmt::format("translate([{}, {}, {}]) rotate([{}, {}, {}]) scale([{}, {}, {}]) ", c.x,
+                                     c.y, c.z, 180 * u(rng), 180 * u(rng), 180 * u(rng), 1 + 0.5 * u(rng),
+                                     1 + 0.5 * u(rng), 1 + 0.5 * u(rng));
   switch (std::uniform_int_distribution<int>(0, 5)(rng)) {
-    case 0: return at + "cube(1.5, center = true);";
-    case 1: return at + "sphere(1);";
-    case 2: return at + "cylinder(h = 2, r1 = 0.8, r2 = 0.3, center = true);";
-    case 3: return at + "torus(R = 0.9, r = 0.35);";
+    case 0:
+      return at + "cube(1.5, center = true);";
+    case 1:
+      return at + "sphere(1);";
+    case 2:
+      return at + "cylinder(h = 2, r1 = 0.8, r2 = 0.3, center = true);";
+    case 3:
+      return at + "torus(R = 0.9, r = 0.35);";
     case 4:
-      return at + "polyhedron(points = [[1,1,1],[1,-1,-1],[-1,1,-1],[-1,-1,1]], faces = [[0,1,2],[0,3,1],[0,2,3],[1,3,2]]);";
-    default: return at + "quadric(coefficients = [1, 1, -1, 0, 0, 0, 0, 0, 0, -0.2], bounds = [[-1, -1, -1], [1, 1, 1]]);";
+      return at +
+             "polyhedron(points = [[1,1,1],[1,-1,-1],[-1,1,-1],[-1,-1,1]], faces = "
+             "[[0,1,2],[0,3,1],[0,2,3],[1,3,2]]);";
+    default:
+      return at +
+             "quadric(coefficients = [1, 1, -1, 0, 0, 0, 0, 0, 0, -0.2], bounds = [[-1, -1, -1], [1, 1, "
+             "1]]);";
   }
 }
 

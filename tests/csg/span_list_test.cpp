@@ -94,7 +94,8 @@ TEST(SpanList, RandomListsAgreeWithPointSampling) {
       for (int i = 0; i < n; ++i) ends.push_back(grid(rng));
       std::sort(ends.begin(), ends.end());
       for (int i = 0; i + 1 < n; i += 2) {
-        if (ends[i] < ends[i + 1]) lists[k].append({double(ends[i]), double(ends[i + 1]), {0, 0}, {0, 0}}, {});
+        if (ends[i] < ends[i + 1])
+          lists[k].append({double(ends[i]), double(ends[i + 1]), {0, 0}, {0, 0}}, {});
       }
     }
     for (SetOp op : {SetOp::kUnion, SetOp::kIntersection, SetOp::kDifference}) {

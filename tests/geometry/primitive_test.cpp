@@ -187,7 +187,8 @@ TEST(Halfspace, CrossingAndParallel) {
 
 TEST(Quadric, ClippedParaboloid) {
   // x² + y² − z < 0: the inside of the bowl z > x² + y², clipped to z <= 3.
-  const std::string s = "quadric(coefficients = [1, 1, 0, 0, 0, 0, 0, 0, -1, 0], bounds = [[-2, -2, 0], [2, 2, 3]]);";
+  const std::string s =
+      "quadric(coefficients = [1, 1, 0, 0, 0, 0, 0, 0, -1, 0], bounds = [[-2, -2, 0], [2, 2, 3]]);";
   auto segs = cast(s, {0, 0, 10}, {0, 0, -1});
   ASSERT_EQ(segs.size(), 1u);
   EXPECT_DOUBLE_EQ(segs[0].in.point.z, 3);
@@ -203,7 +204,8 @@ TEST(Quadric, ClippedParaboloid) {
 }
 
 TEST(Quadric, SphereAsQuadricMatchesSphere) {
-  const std::string q = "quadric(coefficients = [1, 1, 1, 0, 0, 0, 0, 0, 0, -4], bounds = [[-3, -3, -3], [3, 3, 3]]);";
+  const std::string q =
+      "quadric(coefficients = [1, 1, 1, 0, 0, 0, 0, 0, 0, -4], bounds = [[-3, -3, -3], [3, 3, 3]]);";
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   const Scene a = Scene::from_string(q), b = Scene::from_string("sphere(2);");
