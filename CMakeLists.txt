@@ -80,6 +80,7 @@ if(RAYCAST_BUILD_BENCH)
     add_executable(raycast_microbench bench/micro/primitives_bench.cpp)
     target_include_directories(raycast_microbench PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(raycast_microbench PRIVATE raycast raycast_options benchmark::benchmark)
+    target_compile_definitions(raycast_microbench PRIVATE RAYCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endif()
 

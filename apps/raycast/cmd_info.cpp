@@ -27,6 +27,7 @@ void run_info(const InfoOptions& opt) {
     out["depth"] = stats.depth;
     out["csg_nodes"] = stats.csg_nodes;
     out["csg_depth"] = stats.csg_depth;
+    out["open_edges"] = stats.open_edges;
     auto num = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
     if (bounds.empty)
       out["bounds"] = nullptr;
@@ -57,6 +58,8 @@ void run_info(const InfoOptions& opt) {
   else
     fmt::print("  bounds: [{:.6g}, {:.6g}, {:.6g}] .. [{:.6g}, {:.6g}, {:.6g}]{}\n", bounds.lo.x, bounds.lo.y,
                bounds.lo.z, bounds.hi.x, bounds.hi.y, bounds.hi.z, bounds.bounded ? "" : " (unbounded)");
+  if (stats.open_edges > 0)
+    fmt::print("  open meshes: {} edges are not closed (inside and outside are ambiguous)\n", stats.open_edges);
   fmt::print("  regions: {}\n  materials: {}  lights: {}  camera: {}\n", scene.regions().size(),
              scene.materials().size() - 1, scene.lights().size(), scene.camera().present ? "yes" : "no");
 }

@@ -14,6 +14,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -88,7 +89,8 @@ std::string fmt_vec(const Vec3& v) {
 }
 
 // A closed mesh as a polyhedron(...) node.
-std::string polyhedron_text(const std::vector<Vec3>& points, const std::vector<std::array<uint32_t, 3>>& faces) {
+std::string polyhedron_text(const std::vector<Vec3>& points,
+                            const std::vector<std::array<uint32_t, 3>>& faces) {
   std::ostringstream s;
   s << "polyhedron(points = [";
   for (size_t i = 0; i < points.size(); ++i) s << (i ? ", " : "") << fmt_vec(points[i]);
@@ -103,13 +105,13 @@ std::string polyhedron_text(const std::vector<Vec3>& points, const std::vector<s
 // permutations, 20 faces.
 constexpr double kPhi = 1.6180339887498949;
 const std::vector<Vec3> kIcosahedronPoints = {
-    {-1, kPhi, 0}, {1, kPhi, 0}, {-1, -kPhi, 0}, {1, -kPhi, 0}, {0, -1, kPhi}, {0, 1, kPhi},
-    {0, -1, -kPhi}, {0, 1, -kPhi}, {kPhi, 0, -1}, {kPhi, 0, 1}, {-kPhi, 0, -1}, {-kPhi, 0, 1},
+    {-1, kPhi, 0},  {1, kPhi, 0},  {-1, -kPhi, 0}, {1, -kPhi, 0}, {0, -1, kPhi},  {0, 1, kPhi},
+    {0, -1, -kPhi}, {0, 1, -kPhi}, {kPhi, 0, -1},  {kPhi, 0, 1},  {-kPhi, 0, -1}, {-kPhi, 0, 1},
 };
 const std::vector<std::array<uint32_t, 3>> kIcosahedronFaces = {
-    {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+    {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
     {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-    {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1},
+    {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1},
 };
 
 // A tessellated unit sphere: the icosahedron subdivided `levels` times
@@ -183,7 +185,8 @@ const std::vector<CaseSpec>& case_specs() {
       {"quadric",
        [] {
          return transformed(
-             "quadric(coefficients = [1, 1, 0, 0, 0, 0, 0, 0, -1, 0], bounds = [[-1.5, -1.5, 0], [1.5, 1.5, 2]]);");
+             "quadric(coefficients = [1, 1, 0, 0, 0, 0, 0, 0, -1, 0], bounds = [[-1.5, -1.5, 0], [1.5, 1.5, "
+             "2]]);");
        }},
       {"icosahedron", [] { return transformed(polyhedron_text(kIcosahedronPoints, kIcosahedronFaces)); }},
       {"sphere_mesh_5k", [] { return transformed(icosphere_text(4)); }},
@@ -215,7 +218,8 @@ struct Fixture {
 // Rays from a sphere of radius 3·r around `center` towards targets uniform
 // in a cube of half-size spread·r around `center`. Origins inside the solid
 // (only a half-space has any) are drawn again.
-void make_rays(const raycast::CsgTree& tree, const Vec3& center, double r, double spread, std::vector<Ray>& rays) {
+void make_rays(const raycast::CsgTree& tree, const Vec3& center, double r, double spread,
+               std::vector<Ray>& rays) {
   Rng rng(kSeed);
   CsgEvaluator eval;
   Span span;

@@ -104,6 +104,7 @@ struct SceneStats {
   int csg_nodes = 0;                      // nodes of the simplified CSG tree
   int depth = 0;                          // depth of the scene-language tree
   int csg_depth = 0;                      // depth of the simplified CSG tree
+  int open_edges = 0;  // polyhedron edges not shared by an even number of faces: holes in a mesh
 };
 
 class Scene {

@@ -673,6 +673,7 @@ class SceneBuilder {
     prim.mesh = static_cast<uint32_t>(out_.tree.meshes.size());
     out_.tree.meshes.emplace_back(std::move(vertices), std::move(triangles), std::move(face_of));
     prim.local_box = out_.tree.meshes.back().bounds();
+    out_.stats.open_edges += static_cast<int>(out_.tree.meshes.back().boundary_edges());
     return prim;
   }
 

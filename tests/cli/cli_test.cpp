@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -73,6 +74,29 @@ TEST(Cli, QueryAlongThePinAndTextOutput) {
   EXPECT_NE(r.out.find("material bronze"), std::string::npos);
 }
 
+TEST(Cli, QueryAcrossEveryPrimitive) {
+  // examples/primitives.csg along x at y = 0.2, z = 0: each primitive's chord.
+  const Result r = run_stdout("query " + kExamples + "primitives.csg --origin -10,0.2,0 --dir 1,0,0 --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto segs = nlohmann::json::parse(r.out)["segments"];
+  const double sphere = std::sqrt(1.8 * 1.8 - 0.04), cone = std::sqrt(1 - 0.04);
+  const double torus_in = std::sqrt(1 - 0.04), torus_out = std::sqrt(4 - 0.04), bowl = std::sqrt(1.5 - 0.04);
+  const double want[7][2] = {{-1.5, 1.5},
+                             {5 - sphere, 5 + sphere},
+                             {10 - cone, 10 + cone},
+                             {15 - torus_out, 15 - torus_in},
+                             {15 + torus_in, 15 + torus_out},
+                             {20 - bowl, 20 + bowl},
+                             {25, 25.8}};
+  ASSERT_EQ(segs.size(), 7u) << r.out;
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_NEAR(segs[i]["in"]["point"][0].get<double>(), want[i][0], 1e-12) << i;
+    EXPECT_NEAR(segs[i]["out"]["point"][0].get<double>(), want[i][1], 1e-12) << i;
+  }
+  EXPECT_EQ(segs[3]["in"]["type"], "torus");
+  EXPECT_EQ(segs[6]["in"]["type"], "polyhedron");
+}
+
 TEST(Cli, InfoUjoint) {
   const Result r = run_stdout("info " + kExamples + "ujoint.csg --json");
   ASSERT_EQ(r.status, 0) << r.out;
@@ -97,6 +121,16 @@ TEST(Cli, InfoOnEveryExample) {
   // The plate: 40 x 30 x 6.
   const auto j = nlohmann::json::parse(run_stdout("info " + kExamples + "drilled_plate.csg --json").out);
   EXPECT_NEAR(j["bounds"][1][0].get<double>(), 40, 1e-7);
+}
+
+TEST(Cli, InfoCountsOpenMeshEdges) {
+  // A tetrahedron missing one face: its three edges are open.
+  const std::string path = temp_scene(
+      "open.csg", "polyhedron(points = [[0,0,0],[1,0,0],[0,1,0],[0,0,1]], faces = [[0,1,2],[0,3,1],[0,2,3]]);");
+  const auto j = nlohmann::json::parse(run_stdout("info " + path + " --json").out);
+  EXPECT_EQ(j["open_edges"], 3);
+  const auto closed = nlohmann::json::parse(run_stdout("info " + kExamples + "primitives.csg --json").out);
+  EXPECT_EQ(closed["open_edges"], 0);
 }
 
 TEST(Cli, UnboundedSceneBounds) {
