@@ -131,7 +131,7 @@ class Scene {
   SceneStats stats() const;
   int primitive_count() const;
   const PrimitiveInfo& primitive(int index) const;
-  /// The name of a face of a primitive ("side", "+x", "triangle 3", ...).
+  /// The name of a face of a primitive ("side", "+x", "polygon 3", ...).
   std::string face_name(int primitive, int face) const;
   const std::vector<Material>& materials() const;
   const std::vector<Light>& lights() const;

@@ -393,7 +393,7 @@ class Lexer {
 class Parser {
  public:
   Parser(std::string_view text, const std::string& file)
-      : lexer_(text), file_(file), scratch_(kMaxValueDepth) {}
+      : lexer_(text), file_(file), scratch_(kMaxValueDepth) { ast_.file = std::make_shared<const std::string>(file); }
 
   Ast run() {
     while (true) {
@@ -438,7 +438,7 @@ class Parser {
   }
   static int clamp(std::int64_t v) { return static_cast<int>(std::min<std::int64_t>(v, INT_MAX)); }
 
-  FileLoc loc(const Token& t) const { return FileLoc{file_, clamp(t.line), clamp(t.column)}; }
+  SourceLoc loc(const Token& t) const { return SourceLoc{ast_.file.get(), clamp(t.line), clamp(t.column)}; }
 
   [[noreturn]] void fail(const Token& t, const std::string& message) const { throw Error(loc(t), message); }
 

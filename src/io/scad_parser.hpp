@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,6 +16,16 @@ namespace raycast::scad {
 /// recursively, so this bounds the machine stack.
 inline constexpr int kMaxValueDepth = 64;
 
+/// A place in the parsed text. The file name is held once, by the Ast (a
+/// FileLoc per value would copy it millions of times for a large mesh);
+/// converts to the FileLoc that raycast::Error takes.
+struct SourceLoc {
+  const std::string* file = nullptr;
+  int line = 0;
+  int column = 0;
+  operator FileLoc() const { return FileLoc{file ? *file : std::string(), line, column}; }  // NOLINT: implicit on purpose
+};
+
 /// A literal argument value.
 struct Value {
   enum class Kind { Undef, Bool, Number, String, Vector, Range };
@@ -23,7 +34,7 @@ struct Value {
   double number = 0;
   std::string string;
   std::vector<Value> items;  // Vector items; Range: {start, step, end}
-  FileLoc loc;               // of the value's first token (the sign for `-1`)
+  SourceLoc loc;             // of the value's first token (the sign for `-1`)
 
   bool is_undef() const { return kind == Kind::Undef; }
   bool is_bool() const { return kind == Kind::Bool; }
@@ -41,7 +52,7 @@ struct Value {
 struct Argument {
   std::string name;  // empty for positional
   Value value;
-  FileLoc loc;  // of the name, or of the value when positional
+  SourceLoc loc;  // of the name, or of the value when positional
 };
 
 struct Node {
@@ -50,7 +61,7 @@ struct Node {
   std::vector<Argument> args;
   std::vector<int> children;  // indices into Ast::nodes, in order
   int parent = -1;
-  FileLoc loc;  // of the name
+  SourceLoc loc;  // of the name
 
   /// First argument called `name`, or nullptr. Duplicates are kept in `args`
   /// as written; callers that care can scan for them.
@@ -62,6 +73,7 @@ struct Node {
 /// Nodes are stored flat and refer to each other by index, so neither parsing
 /// nor destruction recurses on nesting depth.
 struct Ast {
+  std::shared_ptr<const std::string> file;  // the name every SourceLoc points to
   std::vector<Node> nodes;
   std::vector<int> roots;  // top-level statements, in order
 };

@@ -595,7 +595,7 @@ TEST(ScadParser, ParseFile) {
   }
   Ast ast = parse_file(path);
   EXPECT_EQ(ast.nodes.size(), 12u);
-  EXPECT_EQ(ast.nodes[0].loc.file, path);
+  EXPECT_EQ(*ast.nodes[0].loc.file, path);
 
   const std::string missing = dir + "/missing.csg";
   try {
