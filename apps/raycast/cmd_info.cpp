@@ -1,6 +1,8 @@
 // raycast info: what a scene holds.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -14,6 +16,15 @@ struct InfoOptions {
   std::string scene;
   bool json = false;
 };
+
+// Named materials, each once (color() makes unnamed variants).
+std::vector<std::string> material_names(const Scene& scene) {
+  std::vector<std::string> names;
+  for (const Material& m : scene.materials())
+    if (!m.name.empty() && std::find(names.begin(), names.end(), m.name) == names.end())
+      names.push_back(m.name);
+  return names;
+}
 
 void run_info(const InfoOptions& opt) {
   const Scene scene = load_scene(opt.scene);
@@ -36,7 +47,7 @@ void run_info(const InfoOptions& opt) {
                        {num(bounds.hi.x), num(bounds.hi.y), num(bounds.hi.z)}};
     out["bounded"] = bounds.bounded;
     out["regions"] = scene.regions();
-    out["materials"] = scene.materials().size() - 1;
+    out["materials"] = material_names(scene);
     out["lights"] = scene.lights().size();
     out["camera"] = scene.camera().present;
     fmt::print("{}\n", out.dump(2));
@@ -59,9 +70,12 @@ void run_info(const InfoOptions& opt) {
     fmt::print("  bounds: [{:.6g}, {:.6g}, {:.6g}] .. [{:.6g}, {:.6g}, {:.6g}]{}\n", bounds.lo.x, bounds.lo.y,
                bounds.lo.z, bounds.hi.x, bounds.hi.y, bounds.hi.z, bounds.bounded ? "" : " (unbounded)");
   if (stats.open_edges > 0)
-    fmt::print("  open meshes: {} edges are not closed (inside and outside are ambiguous)\n", stats.open_edges);
-  fmt::print("  regions: {}\n  materials: {}  lights: {}  camera: {}\n", scene.regions().size(),
-             scene.materials().size() - 1, scene.lights().size(), scene.camera().present ? "yes" : "no");
+    fmt::print("  open meshes: {} edges are not closed (inside and outside are ambiguous)\n",
+               stats.open_edges);
+  const std::vector<std::string> materials = material_names(scene);
+  fmt::print("  regions: {}\n  materials: {}{}\n  lights: {}  camera: {}\n", scene.regions().size(),
+             materials.empty() ? "none named" : "", fmt::join(materials, ", "), scene.lights().size(),
+             scene.camera().present ? "yes" : "no");
 }
 
 }  // namespace

@@ -47,6 +47,7 @@ nlohmann::json json_end(const Scene& scene, const SurfacePoint& sp) {
 }
 
 std::string text_end(const Scene& scene, const SurfacePoint& sp) {
+  if (!std::isfinite(sp.t)) return "(at infinity: the solid is unbounded)";
   const std::string point = fmt::format("({:.6g}, {:.6g}, {:.6g})", sp.point.x, sp.point.y, sp.point.z);
   if (sp.primitive < 0) return fmt::format("{}  (inside: the ray starts or ends here)", point);
   const PrimitiveInfo& info = scene.primitive(sp.primitive);

@@ -23,7 +23,9 @@ struct SourceLoc {
   const std::string* file = nullptr;
   int line = 0;
   int column = 0;
-  operator FileLoc() const { return FileLoc{file ? *file : std::string(), line, column}; }  // NOLINT: implicit on purpose
+  operator FileLoc() const {
+    return FileLoc{file ? *file : std::string(), line, column};
+  }  // NOLINT: implicit on purpose
 };
 
 /// A literal argument value.

@@ -1,5 +1,8 @@
+#include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -61,8 +64,11 @@ Scene Scene::from_string(std::string_view text, const std::string& name) {
 }
 
 Scene Scene::load_file(const std::string& path) {
+  errno = 0;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(FileLoc{path, 0, 0}, "cannot open file");
+  if (!in)
+    throw Error(FileLoc{path, 0, 0}, errno ? fmt::format("cannot open file: {}", std::strerror(errno))
+                                           : std::string("cannot open file"));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw Error(FileLoc{path, 0, 0}, "cannot read file");

@@ -29,7 +29,7 @@ std::string describe(const Value& v) {
     case Value::Kind::String:
       return "a string";
     case Value::Kind::Vector:
-      return fmt::format("a vector of {}", v.items.size());
+      return v.items.empty() ? std::string("an empty vector") : fmt::format("a vector of {}", v.items.size());
     case Value::Kind::Range:
       return "a range";
   }
@@ -48,8 +48,10 @@ class Args {
       std::string_view name = arg.name;
       if (name.empty()) {
         if (next >= names.size())
-          throw Error(arg.loc, fmt::format("{}() takes at most {} positional argument{}", node.name,
-                                           names.size(), names.size() == 1 ? "" : "s"));
+          throw Error(arg.loc, names.empty()
+                                   ? fmt::format("{}() takes no positional arguments", node.name)
+                                   : fmt::format("{}() takes at most {} positional argument{}", node.name,
+                                                 names.size(), names.size() == 1 ? "" : "s"));
         name = names[next++];
       } else if (name[0] == '$') {
         if (arg.value.kind != Value::Kind::Number && arg.value.kind != Value::Kind::Undef)
@@ -104,12 +106,14 @@ class Args {
   /// A vector of 2 or 3 numbers (z = `z_default` when only 2 are given).
   static Vec3 vec3_of(const Args& self, const Value& v, std::string_view name, bool allow2 = true,
                       double z_default = 0) {
+    const char* expected = allow2 ? "a vector of 2 or 3 numbers" : "a vector of 3 numbers";
     if (v.kind != Value::Kind::Vector || v.items.size() < (allow2 ? 2u : 3u) || v.items.size() > 3)
-      self.fail(v, name, allow2 ? "a vector of 2 or 3 numbers" : "a vector of 3 numbers");
+      self.fail(v, name, expected);
     Vec3 out{0, 0, z_default};
     for (size_t i = 0; i < v.items.size(); ++i) {
       if (v.items[i].kind != Value::Kind::Number)
-        self.fail(v, name, allow2 ? "a vector of 2 or 3 numbers" : "a vector of 3 numbers");
+        throw Error(v.items[i].loc, fmt::format("{}(): '{}' must be {}, found {} at position {}",
+                                                self.node().name, name, expected, describe(v.items[i]), i));
       out[static_cast<int>(i)] = v.items[i].number;
     }
     return out;
@@ -150,8 +154,14 @@ class SceneBuilder {
     build_nodes_.push_back({});  // the root: an implicit union of the top-level statements
     // Regions: the top-level objects, looking through one enclosing group.
     const std::vector<int>& roots = ast_.roots;
-    if (roots.size() == 1 && is_group(ast_.nodes[static_cast<size_t>(roots[0])]))
-      region_level_parent_ = roots[0];
+    int geometric_roots = 0, last_geometric = -1;
+    for (int r : roots)
+      if (!is_setting(ast_.nodes[static_cast<size_t>(r)].name)) {
+        ++geometric_roots;
+        last_geometric = r;
+      }
+    if (geometric_roots == 1 && is_group(ast_.nodes[static_cast<size_t>(last_geometric)]))
+      region_level_parent_ = last_geometric;
     for (auto it = roots.rbegin(); it != roots.rend(); ++it)
       pending_.push_back({*it, 0, State{Mat4::identity(), 0, -1}, 0});
     // Children get their indices in order; slot numbers are filled in as
@@ -174,6 +184,12 @@ class SceneBuilder {
     size_t child_slot;  // position in parent's children
   };
 
+  static bool is_primitive_name(std::string_view name) {
+    static constexpr std::string_view kPrimitives[] = {"cube",      "sphere",  "cylinder",  "torus",
+                                                       "halfspace", "quadric", "polyhedron"};
+    return std::find(std::begin(kPrimitives), std::end(kPrimitives), name) != std::end(kPrimitives);
+  }
+
   // OpenSCAD nodes that raycast does not read yet.
   static bool is_later_feature(std::string_view name) {
     static constexpr std::string_view kLater[] = {
@@ -183,6 +199,12 @@ class SceneBuilder {
   }
 
   static bool is_group(const scad::Node& n) { return n.name == "group" || n.name == "union"; }
+  static bool is_setting(std::string_view name) {
+    return name == "camera" || name == "light" || name == "background";
+  }
+  static bool is_disabled(const scad::Node& n) {
+    return n.modifiers.find('*') != std::string::npos || n.modifiers.find('%') != std::string::npos;
+  }
 
   // The pending entries pushed for a parent carry their child slot; set the
   // slot numbers of the last `count` entries pushed (in reverse order).
@@ -219,16 +241,17 @@ class SceneBuilder {
     const scad::Node& n = ast_.nodes[static_cast<size_t>(p.ast_node)];
     ++out_.stats.nodes[n.name];
     State state = p.state;
-    const bool setting = n.name == "camera" || n.name == "light" || n.name == "background";
-    if (p.state.region < 0 && !setting && (region_level_parent_ < 0 || n.parent == region_level_parent_)) {
+    const bool setting = is_setting(n.name);
+    if (p.state.region < 0 && !setting && !is_disabled(n) &&
+        (region_level_parent_ < 0 || n.parent == region_level_parent_)) {
       state.region = static_cast<int>(out_.regions.size());
       out_.regions.push_back(fmt::format("{}@{}", n.name, n.loc.line));
     }
-    if (n.modifiers.find('*') != std::string::npos || n.modifiers.find('%') != std::string::npos) {
+    if (is_disabled(n)) {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});
       return;
     }
-    if (n.modifiers.find('!') != std::string::npos && !show_only_)
+    if (n.modifiers.find('!') != std::string::npos && !show_only_ && !setting)
       show_only_ = static_cast<uint32_t>(build_nodes_.size());
 
     const std::string& name = n.name;
@@ -237,6 +260,7 @@ class SceneBuilder {
     bool wrapper = true;
     if (name == "group" || name == "union" || name == "render") {
       Args args(n, {"convexity"});
+      args.number("convexity", 1);  // accepted (OpenSCAD's preview hint), but must be a number
     } else if (name == "difference") {
       Args args(n, {});
       op = CsgKind::kDifference;
@@ -262,7 +286,11 @@ class SceneBuilder {
       Args args(n, {"c", "alpha"});
       Material m = out_.materials[state.material];
       m.color = color_argument(args, "c", m.color);
-      if (args.has("alpha")) m.color.a = args.number("alpha", 1);
+      if (args.has("alpha")) {
+        m.color.a = args.number("alpha", 1);
+        if (m.color.a < 0 || m.color.a > 1)
+          throw Error(args.get("alpha")->loc, "color(): 'alpha' must be between 0 and 1");
+      }
       state.material = add_material(std::move(m));
     } else if (name == "material") {
       state.material = add_material(material(Args(n, {"name", "color", "ambient", "diffuse", "specular",
@@ -282,6 +310,8 @@ class SceneBuilder {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});
       return;
     }
+    if (!is_primitive_name(name) && !is_later_feature(name))
+      throw Error(n.loc, fmt::format("unknown node '{}'", name));
     if (!n.children.empty() && !is_later_feature(name))
       throw Error(n.loc, fmt::format("{}() is a primitive and takes no children", name));
     std::optional<Primitive> prim = primitive(n);
@@ -505,6 +535,8 @@ class SceneBuilder {
       out_.lights.push_back(l);
     } else {
       Args args(n, {"color"});
+      if (has_background_) throw Error(n.loc, "background(): the scene already has a background");
+      has_background_ = true;
       out_.background = color_argument(args, "color", out_.background);
     }
   }
@@ -544,6 +576,7 @@ class SceneBuilder {
       Args args(n, {"r", "d"});
       last_facets_ = args.facets();
       double r = args.number("r", 1);
+      check_size(r, args, "r");
       if (args.has("d")) r = args.number("d", 2) / 2;
       if (!check_size(r, args, args.has("d") ? "d" : "r")) return std::nullopt;
       prim.type = PrimitiveType::kSphere;
@@ -561,8 +594,8 @@ class SceneBuilder {
       if (args.has("d1")) r1 = args.number("d1", 2) / 2;
       if (args.has("d2")) r2 = args.number("d2", 2) / 2;
       const bool ok_h = check_size(h, args, "h");
-      check_size(r1, args, args.has("d1") ? "d1" : (args.has("r1") ? "r1" : "r"));
-      check_size(r2, args, args.has("d2") ? "d2" : (args.has("r2") ? "r2" : "r"));
+      // Every size given must be valid, even one that another overrides.
+      for (const char* key : {"r", "d", "r1", "r2", "d1", "d2"}) check_size(args.number(key, 0), args, key);
       if (!ok_h || (r1 == 0 && r2 == 0)) return std::nullopt;
       prim.type = PrimitiveType::kCylinder;
       prim.p[0] = h;
@@ -591,6 +624,7 @@ class SceneBuilder {
     }
     if (name == "halfspace") {
       Args args(n, {"normal", "offset"});
+      last_facets_ = args.facets();
       const Vec3 normal = args.vec3("normal", false).value_or(Vec3{0, 0, 1});
       if (!(length(normal) > 0))
         throw Error(args.get("normal")->loc, "halfspace(): 'normal' must not be zero");
@@ -605,6 +639,7 @@ class SceneBuilder {
     }
     if (name == "quadric") {
       Args args(n, {"coefficients", "bounds"});
+      last_facets_ = args.facets();
       const Value* c = args.get("coefficients");
       if (!c) throw Error(n.loc, "quadric(): 'coefficients' [A, B, C, D, E, F, G, H, I, J] is required");
       if (c->kind != Value::Kind::Vector || c->items.size() != 10)
@@ -634,6 +669,7 @@ class SceneBuilder {
 
   std::optional<Primitive> polyhedron(const Args& args) {
     last_facets_ = args.facets();
+    args.number("convexity", 1);
     const Value* pts = args.get("points");
     if (!pts) throw Error(args.node().loc, "polyhedron(): 'points' is required");
     if (pts->kind != Value::Kind::Vector) args.fail(*pts, "points", "a vector of points");
@@ -684,6 +720,7 @@ class SceneBuilder {
   std::vector<BuildNode> build_nodes_;
   std::vector<Pending> pending_;
   std::optional<uint32_t> show_only_;
+  bool has_background_ = false;
   int region_level_parent_ = -1;
   std::map<std::string, double> last_facets_;
   Mat4 local_offset_;  // set by primitive(): its local frame within the node's frame

@@ -5,8 +5,10 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace {
@@ -126,11 +128,39 @@ TEST(Cli, InfoOnEveryExample) {
 TEST(Cli, InfoCountsOpenMeshEdges) {
   // A tetrahedron missing one face: its three edges are open.
   const std::string path = temp_scene(
-      "open.csg", "polyhedron(points = [[0,0,0],[1,0,0],[0,1,0],[0,0,1]], faces = [[0,1,2],[0,3,1],[0,2,3]]);");
+      "open.csg",
+      "polyhedron(points = [[0,0,0],[1,0,0],[0,1,0],[0,0,1]], faces = [[0,1,2],[0,3,1],[0,2,3]]);");
   const auto j = nlohmann::json::parse(run_stdout("info " + path + " --json").out);
   EXPECT_EQ(j["open_edges"], 3);
   const auto closed = nlohmann::json::parse(run_stdout("info " + kExamples + "primitives.csg --json").out);
   EXPECT_EQ(closed["open_edges"], 0);
+}
+
+TEST(Cli, EveryExampleInTheSceneLanguageDocLoads) {
+  // docs/scene-language.md shows these files verbatim.
+  const std::filesystem::path dir = std::string(RAYCAST_SOURCE_DIR) + "/tests/data/doc_examples";
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".csg") continue;
+    const Result r = run("info " + entry.path().string());
+    EXPECT_EQ(r.status, 0) << entry.path() << "\n" << r.out;
+    ++count;
+  }
+  EXPECT_GE(count, 20);
+  // The doc's error examples give exactly the message it shows.
+  int errors = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "errors")) {
+    if (entry.path().extension() != ".csg") continue;
+    std::ifstream in(std::filesystem::path(entry.path()).replace_extension(".err"));
+    std::stringstream want;
+    want << in.rdbuf();
+    const Result r = shell("cd " + (dir / "errors").string() + " && " + kBinary + " info " +
+                           entry.path().filename().string() + " 2>&1");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.out, want.str());
+    ++errors;
+  }
+  EXPECT_GE(errors, 3);
 }
 
 TEST(Cli, UnboundedSceneBounds) {

@@ -76,7 +76,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"camera(fov = 200);", "between 0 and 180"},
         BadScene{"camera(projection = \"fisheye\");", "\"perspective\" or \"ortho\""},
         BadScene{"light(color = [1, 1, 1]);", "exactly one of 'position'"},
-        BadScene{"camera(); camera();", "already has a camera"}));
+        BadScene{"camera(); camera();", "already has a camera"},
+        BadScene{"background(\"red\"); background(\"blue\");", "already has a background"},
+        BadScene{"cylinder(d = -2);", "bad.csg:1:14: cylinder(): 'd' must not be negative"},
+        BadScene{"sphere(r = -1, d = 2);", "'r' must not be negative"},
+        BadScene{"for (i = [0:3]) cube(1);", "bad.csg:1:1: unknown node 'for'"},
+        BadScene{"color(\"red\", alpha = 5) cube(1);", "'alpha' must be between 0 and 1"},
+        BadScene{"cube([1, \"a\", 2]);",
+                 "bad.csg:1:10: cube(): 'size' must be a vector of 3 numbers, found a string at position 1"},
+        BadScene{"difference(1) cube(1);", "difference() takes no positional arguments"},
+        BadScene{"union(convexity = \"x\") cube(1);", "'convexity' must be a number"}));
 
 TEST(SceneErrors, MissingFileNamesTheFile) {
   try {
