@@ -67,7 +67,8 @@ if(RAYCAST_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
   add_test(NAME install.find_package
-           COMMAND ${PROJECT_SOURCE_DIR}/tests/install/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/install/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                   "${CMAKE_CXX_FLAGS}")
   if(TARGET raycast_microbench)
     # A smoke run only: benchmarks are measured with bench/, not in tests.
     add_test(NAME bench.smoke COMMAND raycast_microbench --benchmark_min_time=0.01)

@@ -4,10 +4,12 @@
 set -euo pipefail
 build_dir=$1
 source_dir=$2
+cxx_flags=${3:-}  # the flags raycast was built with (sanitizers must match)
 prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
 cmake --install "$build_dir" --prefix "$prefix" >/dev/null
-cmake -S "$source_dir/examples/embed" -B "$prefix/embed-build" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake -S "$source_dir/examples/embed" -B "$prefix/embed-build" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_CXX_FLAGS="$cxx_flags" >/dev/null
 cmake --build "$prefix/embed-build" >/dev/null
 out=$("$prefix/embed-build/embed")
 echo "$out"
