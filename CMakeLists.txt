@@ -69,10 +69,6 @@ if(RAYCAST_BUILD_TESTS)
   add_test(NAME install.find_package
            COMMAND ${PROJECT_SOURCE_DIR}/tests/install/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    "${CMAKE_CXX_FLAGS}")
-  if(TARGET raycast_microbench)
-    # A smoke run only: benchmarks are measured with bench/, not in tests.
-    add_test(NAME bench.smoke COMMAND raycast_microbench --benchmark_min_time=0.01)
-  endif()
 endif()
 
 if(RAYCAST_BUILD_BENCH)
@@ -81,6 +77,10 @@ if(RAYCAST_BUILD_BENCH)
     add_executable(raycast_microbench bench/micro/primitives_bench.cpp)
     target_include_directories(raycast_microbench PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(raycast_microbench PRIVATE raycast raycast_options benchmark::benchmark)
+    if(RAYCAST_BUILD_TESTS)
+      # A smoke run only: benchmarks are measured with bench/, not in tests.
+      add_test(NAME bench.smoke COMMAND raycast_microbench --benchmark_min_time=0.01)
+    endif()
     target_compile_definitions(raycast_microbench PRIVATE RAYCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endif()

@@ -13,6 +13,7 @@ SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
 
 void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_only) {
   const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
+  const RaySlabs slabs(ray.origin, ray.dir);
   frames_.clear();
   // A frame at depth k owns list k; k + 1 receives its child's result and
   // k + 2 is scratch, so depth + 2 lists are enough for the whole tree.
@@ -29,7 +30,7 @@ void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_onl
       SpanList& acc = lists_[f.slot];
       acc.clear();
       double t0 = f.t0, t1 = f.t1;
-      if (!clip_to_box(node.box, ray.origin, ray.dir, t0, t1) || node.kind == CsgKind::kEmpty) {
+      if (!clip_to_box(node.box, slabs, t0, t1) || node.kind == CsgKind::kEmpty) {
         finished = true;
       } else if (node.kind == CsgKind::kPrimitive) {
         intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.meshes, ray.origin, ray.dir,

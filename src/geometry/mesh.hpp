@@ -68,13 +68,14 @@ template <class Sink>
 void Mesh::for_each_crossing(const Vec3& o, const Vec3& d, double t0, double t1, Sink&& sink) const {
   if (nodes_.empty()) return;
   const detail::WatertightRay wray(o, d);
+  const RaySlabs slabs(o, d);
   uint32_t stack[64];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
     double a = t0, b = t1;
-    if (!clip_to_box(node.box, o, d, a, b)) continue;
+    if (!clip_to_box(node.box, slabs, a, b)) continue;
     if (node.count == 0) {
       stack[top++] = node.first;
       stack[top++] = static_cast<uint32_t>(&node - nodes_.data()) + 1;

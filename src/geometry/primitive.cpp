@@ -258,11 +258,17 @@ void intersect_mesh(const Mesh& mesh, uint32_t id, const Vec3& o, const Vec3& d,
   if (!clip_to_box(mesh.bounds(), o, d, b0, b1) || b0 > t1 || b1 < t0) return;
   thread_local std::vector<Breakpoint> crossings;
   crossings.clear();
-  // The whole line: a crossing exactly on the box may round to either side
-  // of the box's own entry parameter.
-  mesh.for_each_crossing(o, d, -kInf, kInf, [&](double t, uint32_t tri) { crossings.push_back({t, tri}); });
+  // From the start of the line (a crossing exactly on the box may round to
+  // either side of the box's own entry parameter) to just past t1: later
+  // crossings cannot change a span before t1.
+  const double until = std::nextafter(t1 + 1e-9 * (std::fabs(t1) + (b1 - b0)), kInf);
+  mesh.for_each_crossing(o, d, -kInf, until, [&](double t, uint32_t tri) { crossings.push_back({t, tri}); });
   std::sort(crossings.begin(), crossings.end(),
             [](const Breakpoint& a, const Breakpoint& b) { return a.t < b.t; });
+  // An odd count with a finite `until` means the ray is still inside there;
+  // over the whole line it means the mesh is open, and the last crossing
+  // pairs with nothing.
+  if ((crossings.size() & 1) != 0 && std::isfinite(until)) crossings.push_back({until, SurfaceRef::kNone});
   for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
     Span s{crossings[i].t, crossings[i + 1].t, {id, crossings[i].face}, {id, crossings[i + 1].face}};
     if (s.t_out <= t0 || s.t_in >= t1) continue;

@@ -75,4 +75,28 @@ inline bool clip_to_box(const Box& b, const Vec3& o, const Vec3& d, double& t0, 
   return true;
 }
 
+/// A ray with its reciprocal direction, computed once per ray for the many
+/// box tests on its way through a tree (no division per box).
+struct RaySlabs {
+  Vec3 o, d, inv;
+  RaySlabs(const Vec3& origin, const Vec3& dir) : o(origin), d(dir), inv{1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z} {}
+};
+
+/// clip_to_box with the reciprocal direction precomputed.
+inline bool clip_to_box(const Box& b, const RaySlabs& r, double& t0, double& t1) {
+  for (int a = 0; a < 3; ++a) {
+    if (r.d[a] == 0) {
+      if (r.o[a] < b.lo[a] || r.o[a] > b.hi[a]) return false;
+      continue;
+    }
+    double tn = (b.lo[a] - r.o[a]) * r.inv[a];
+    double tf = (b.hi[a] - r.o[a]) * r.inv[a];
+    if (tn > tf) std::swap(tn, tf);
+    if (tn > t0) t0 = tn;
+    if (tf < t1) t1 = tf;
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
 }  // namespace raycast
