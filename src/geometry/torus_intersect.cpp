@@ -13,9 +13,16 @@ namespace {
 // surfaces except at a zero-length touch, so widening only costs range.
 constexpr double kBoundMargin = 1e-6;
 
-// Rounding-error bound of local_implicit, in ulps of the terms below; about
-// 4× the worst case of the estimate, so a sign outside it is certain.
-constexpr double kImplicitErrorUlps = 8;
+// Rounding-error bound of local_implicit, in ulps of the terms it names;
+// about 3× the worst error measured near the surface, so a sign outside the
+// bound is certain.
+constexpr double kImplicitErrorUlps = 4;
+
+// A crossing whose position rounding leaves uncertain by less than this (in
+// units of the torus size) is accepted as is; in a wider band (a grazing
+// crossing, where the inside function is flat) Newton goes on with exact
+// values.
+constexpr double kNarrowBand = 1e-14;
 
 // Newton on the inside function converges in a few steps from the quartic's
 // root; bisection alone needs ~60 to get to rounding level.
@@ -44,26 +51,120 @@ inline double local_implicit(const Vec3& c, const Vec3& u, double R, double r, d
   return q * q + p.z * p.z - r * r;
 }
 
+// Double-double arithmetic (an unevaluated sum hi + lo; Dekker 1971, and
+// Hida, Li & Bailey, "Algorithms for Quad-Double Precision Floating Point
+// Arithmetic", 2001), for the rare samples whose sign double precision
+// cannot settle.
+struct DD {
+  double hi, lo;
+};
+
+inline DD quick_two_sum(double a, double b) {  // |a| ≥ |b|
+  const double s = a + b;
+  return {s, b - (s - a)};
+}
+
+inline DD two_sum(double a, double b) {
+  const double s = a + b, bb = s - a;
+  return {s, (a - (s - bb)) + (b - bb)};
+}
+
+inline DD dd_add(const DD& x, const DD& y) {
+  const DD s = two_sum(x.hi, y.hi);
+  return quick_two_sum(s.hi, s.lo + (x.lo + y.lo));
+}
+
+inline DD dd_mul(const DD& x, const DD& y) {
+  const double p = x.hi * y.hi;
+  const double e = std::fma(x.hi, y.hi, -p) + (x.hi * y.lo + x.lo * y.hi);
+  return quick_two_sum(p, e);
+}
+
+inline DD dd_sqrt(const DD& x) {
+  if (!(x.hi > 0)) return {0, 0};
+  const double r = std::sqrt(x.hi);
+  const double p = r * r, e = std::fma(r, r, -p);
+  return quick_two_sum(r, ((x.hi - p) - e + x.lo) / (2 * r));
+}
+
+// The inside function at o + t·d, in double-double from the caller's exact
+// input ray; *err bounds its error (a few units of ε² times the squared size
+// of the terms, generously).
+double implicit_dd(double R, double r, const Vec3& o, const Vec3& d, double t, double* err) {
+  DD p[3];
+  double size = R + r;
+  for (int i = 0; i < 3; ++i) {
+    const double prod = t * d[i];
+    p[i] = dd_add({o[i], 0}, {prod, std::fma(t, d[i], -prod)});
+    size = std::max(size, std::abs(o[i]) + std::abs(prod));
+  }
+  const DD rho = dd_sqrt(dd_add(dd_mul(p[0], p[0]), dd_mul(p[1], p[1])));
+  const DD q = dd_add(rho, {-R, 0});
+  const DD r2 = quick_two_sum(r * r, std::fma(r, r, -r * r));
+  const DD g = dd_add(dd_add(dd_mul(q, q), dd_mul(p[2], p[2])), {-r2.hi, -r2.lo});
+  const double eps = std::numeric_limits<double>::epsilon();
+  *err = 64 * eps * eps * size * size;
+  return g.hi + g.lo;
+}
+
+// Classes of a sample of the inside function.
+constexpr signed char kOut = 0, kIn = 1, kUnsure = 2;
+
+// The ray in the local frame (c + s·u, lengths in units of B = R + r),
+// together with the caller's ray o + t·d for exact re-evaluation.
+struct Frame {
+  Vec3 c, u;
+  double R, r;  // local radii
+  const Vec3& o;
+  const Vec3& d;
+  double R0, r0;  // original radii
+  double t_c, s_per_t, inv_b;
+
+  // The class at s, and the inside function there (in local units) in *g.
+  // Where double precision cannot settle the sign, double-double on the
+  // input ray itself does (the local copy c + s·u is only accurate to ~ε).
+  signed char classify(double s, double* g) const {
+    double err;
+    *g = local_implicit(c, u, R, r, s, nullptr, &err);
+    if (std::abs(*g) > err) return *g < 0 ? kIn : kOut;
+    const double exact = implicit_dd(R0, r0, o, d, t_c + s / s_per_t, &err);
+    if (!(std::abs(exact) > err)) return kUnsure;
+    *g = exact * inv_b * inv_b;
+    return exact < 0 ? kIn : kOut;
+  }
+};
+
 // A root of the inside function g in the bracket [a, b], where g(a) = ga and
 // g(b) = gb have opposite signs, by Newton's method from s safeguarded with
 // bisection. g rather than the quartic, because g's roots are simple
 // wherever the ray really crosses the surface, and for a thin torus the
 // quartic's rounding noise (relative to r²) can move or hide its roots
-// while g stays accurate.
-double refine_root(const Vec3& c, const Vec3& u, double R, double r, double a, double ga, double b, double gb,
-                   double s) {
+// while g stays accurate. Where g is lost in rounding (a grazing crossing)
+// its value comes from Frame::classify's double-double evaluation.
+double refine_root(const Frame& fr, double a, double ga, double b, double gb, double s) {
   if ((ga < 0) == (gb < 0)) return s;
   const bool rising = ga < 0;
-  const double tol = 2 * std::numeric_limits<double>::epsilon() * (std::abs(a) + std::abs(b));
+  // Local coordinates are O(1), so positions resolve to ~ε absolute.
+  const double tol = 2 * std::numeric_limits<double>::epsilon() * (1 + std::max(std::abs(a), std::abs(b)));
   if (!(s > a && s < b)) s = a + 0.5 * (b - a);
   for (int iter = 0; iter < kMaxRefineIterations; ++iter) {
-    double dg;
-    const double g = local_implicit(c, u, R, r, s, &dg);
+    double dg, err;
+    double g = local_implicit(fr.c, fr.u, fr.R, fr.r, s, &dg, &err);
+    if (!(std::abs(g) > err)) {
+      // Within rounding of the surface. Done if that band is narrow (a clean
+      // crossing); otherwise continue with the exact value (dg is still
+      // accurate: only g cancels).
+      if (std::abs(dg) * kNarrowBand >= err) return s;
+      if (fr.classify(s, &g) == kUnsure) return s;  // on the surface to double-double precision
+    }
     if (g == 0) return s;
     ((g < 0) == rising ? a : b) = s;
-    const double newton = dg != 0 ? g / dg : 0;
-    if (dg != 0 && std::abs(newton) <= tol) return s - newton > a && s - newton < b ? s - newton : s;
-    double s_new = s - newton;
+    double s_new = s;
+    if (dg != 0) {
+      const double newton = g / dg;
+      s_new = s - newton;
+      if (std::abs(newton) <= tol) return s_new > a && s_new < b ? s_new : s;
+    }
     if (dg == 0 || !(s_new > a && s_new < b)) {
       s_new = a + 0.5 * (b - a);
       if (!(s_new > a && s_new < b)) return s;
@@ -124,8 +225,7 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
   if (!(lo < hi)) return 0;
 
   // With P(s) = c + s·u, the surface is (|P|² + R² − r²)² − 4R²(x² + y²) = 0
-  // (e.g. Hanrahan, "Ray Tracing Algebraic Surfaces", SIGGRAPH 1983;
-  // Cychosz, Graphics Gems II, "Intersecting a Ray with a Torus"). Writing
+  // (e.g. Hanrahan, "Ray Tracing Algebraic Surfaces", SIGGRAPH 1983). Writing
   // |P|² + R² − r² = uu·s² + 2cu·s + e and x² + y² = uxy·s² + 2kxy·s + cxy:
   const double e = cc + big_rs * big_rs - rs * rs;
   const double four_r2 = 4 * big_rs * big_rs;
@@ -160,21 +260,22 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
   // within rounding of 0 (a touch, or the sliver between two roots there)
   // takes its neighbours' class when they agree, so a touch makes neither a
   // phantom span nor a phantom gap; for R < r the roots on the inner lemon
-  // (inside the solid) merge away. guess[k] is a breakpoint between samples
-  // k − 1 and k, the starting point for locating a crossing there.
-  constexpr signed char kOut = 0, kIn = 1, kUnsure = 2;
-  double xs[12], gs[12], guess[12];
-  signed char cls[12];
+  // (inside the solid) merge away. guess[k] is the breakpoint before sample
+  // k, the starting point for locating a crossing between samples k − 1, k.
+  const Frame frame{c, u, big_rs, rs, o, d, R, r, t_c, s_per_t, inv_b};
+  double xs[16], gs[16], guess[16];
+  signed char cls[16];
   int ns = 0;
   double pending_bp = lo;
   auto add_sample = [&](double x) {
     if (ns > 0 && !(x > xs[ns - 1])) return;
-    double err;
     xs[ns] = x;
-    gs[ns] = local_implicit(c, u, big_rs, rs, x, nullptr, &err);
-    cls[ns] = std::abs(gs[ns]) <= err ? kUnsure : (gs[ns] < 0 ? kIn : kOut);
+    cls[ns] = frame.classify(x, &gs[ns]);
     guess[ns++] = pending_bp;
   };
+  // A cut end is sampled too: on a thin torus a span starting there may end
+  // at a root the quartic lost, with the piece's midpoint already outside.
+  if (clip_lo) add_sample(lo);
   for (int i = 0; i + 1 < nb; ++i) {
     if (i > 0) {
       if (bp_is_crit[i]) {
@@ -185,7 +286,8 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
     }
     if (bp[i + 1] > bp[i]) add_sample(0.5 * (bp[i] + bp[i + 1]));
   }
-  bool in_at[12];
+  if (clip_hi) add_sample(hi);
+  bool in_at[16];
   for (int k = 0; k < ns; ++k) {
     if (cls[k] != kUnsure) {
       in_at[k] = cls[k] == kIn;
@@ -198,10 +300,9 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
   }
 
   // Runs of inside samples are the spans. Each surface end is a root of the
-  // inside function between the two samples where the class changes (or
-  // between the last sample and the edge of the range).
-  // Samples ka < kb (−1: lo, ns: hi); an unsure sample is itself on the
-  // surface to within rounding.
+  // inside function between the samples ka < kb where the class changes
+  // (−1: the range's start lo, ns: its end hi); an unsure sample is itself
+  // on the surface to within rounding.
   auto crossing = [&](int ka, int kb) {
     if (ka >= 0 && cls[ka] == kUnsure) return xs[ka];
     if (kb < ns && cls[kb] == kUnsure) return xs[kb];
@@ -209,17 +310,17 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
     if (ka >= 0) {
       a = xs[ka], ga = gs[ka];
     } else {
-      ga = local_implicit(c, u, big_rs, rs, lo);
+      frame.classify(lo, &ga);
     }
     if (kb < ns) {
       b = xs[kb], gb = gs[kb];
     } else {
-      gb = local_implicit(c, u, big_rs, rs, hi);
+      frame.classify(hi, &gb);
     }
     const double start = kb < ns && !std::isnan(guess[kb]) ? guess[kb] : 0.5 * (a + b);
-    return refine_root(c, u, big_rs, rs, a, ga, b, gb, start);
+    return refine_root(frame, a, ga, b, gb, start);
   };
-  LocalSpan local[6];
+  LocalSpan local[8];
   int n = 0;
   for (int k = 0; k < ns; ++k) {
     if (!in_at[k] || (k > 0 && in_at[k - 1])) continue;
@@ -264,14 +365,18 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
     --n;
   }
 
-  // Back to t; cut ends are exactly t_min / t_max.
-  // Rounding in the conversion may push an end a hair past t_min/t_max, or
-  // close up a sub-ulp gap or span; clamp, merge and drop accordingly.
+  // Back to t; cut ends are exactly t_min / t_max, and so is a crossing found
+  // exactly at one. Rounding in the conversion may push an end a hair past
+  // t_min/t_max, or close up a sub-ulp gap or span; clamp, merge and drop.
+  auto to_t = [&](double x) {
+    if (clip_lo && x == lo) return t_min;
+    if (clip_hi && x == hi) return t_max;
+    return std::clamp(t_c + x / s_per_t, t_min, t_max);
+  };
   int m = 0;
   for (int i = 0; i < n; ++i) {
-    TorusSpan span{local[i].enters ? std::max(t_min, t_c + local[i].s_in / s_per_t) : t_min,
-                   local[i].leaves ? std::min(t_max, t_c + local[i].s_out / s_per_t) : t_max, local[i].enters,
-                   local[i].leaves};
+    TorusSpan span{local[i].enters ? to_t(local[i].s_in) : t_min,
+                   local[i].leaves ? to_t(local[i].s_out) : t_max, local[i].enters, local[i].leaves};
     if (!(span.t_out > span.t_in)) continue;
     if (m > 0 && spans[m - 1].t_out >= span.t_in) {
       spans[m - 1].t_out = span.t_out;

@@ -10,8 +10,8 @@ namespace {
 
 constexpr double kUnitRoundoff = 0.5 * std::numeric_limits<double>::epsilon();
 
-// Enough for Newton to converge from any bracket and for pure bisection to
-// shrink a bracket by 2^-100; the loop normally ends after a handful.
+// Enough for Halley/Newton to converge from any bracket and for pure
+// bisection to shrink a bracket by 2^-100; the loop normally ends in 3 or 4.
 constexpr int kMaxIterations = 100;
 
 // Drops exactly-zero leading coefficients.
@@ -34,8 +34,8 @@ inline void eval_with_derivatives(const double* c, int n, double x, double* f, d
 }
 
 // The root of p in (a, b), where p(a) = fa and p(b) = fb are non-zero with
-// opposite signs. Halley's method (cubically convergent; Traub, "Iterative
-// Methods for the Solution of Equations", 1964, §8.6), falling back to
+// opposite signs. Halley's method (cubically convergent; see e.g. Traub,
+// "Iterative Methods for the Solution of Equations", 1964), falling back to
 // bisection whenever the iterate leaves the bracket or the steps stop
 // halving (the "rtsafe" safeguard, Press et al., Numerical Recipes 3rd ed.
 // §9.4). The bracket [a, b] always contains a sign change, so the result is
@@ -70,7 +70,8 @@ double solve_bracketed(const double* c, int n, double a, double b, double fa, do
       // point it either way, even out of the bracket), or when the error
       // left after it, below |p''/(2p')|·step², is under an ulp.
       if (std::abs(step) <= 4 * kUnitRoundoff * std::abs(x)) return x_new > a && x_new < b ? x_new : x;
-      if (x_new > a && x_new < b && std::abs(curv) * step * step <= kUnitRoundoff * std::abs(x_new)) return x_new;
+      if (x_new > a && x_new < b && std::abs(curv) * step * step <= kUnitRoundoff * std::abs(x_new))
+        return x_new;
     }
     if (!smooth_ok || !(x_new > a && x_new < b)) {
       x_new = a + 0.5 * (b - a);

@@ -15,8 +15,8 @@ double poly_eval(const double* coeffs, int degree, double x);
 
 /// p(x) by Horner's rule, with a bound on its rounding error written to
 /// *error_bound: |computed − exact p(x)| ≤ *error_bound for the given
-/// (already rounded) coefficients. Higham, "Accuracy and Stability of
-/// Numerical Algorithms", 2nd ed., Algorithm 5.1.
+/// (already rounded) coefficients, to first order: Higham's running error
+/// bound ("Accuracy and Stability of Numerical Algorithms", 2nd ed., §5.1).
 double poly_eval_bounded(const double* coeffs, int degree, double x, double* error_bound);
 
 /// Real roots of a·x² + b·x + c, sorted ascending, written to roots[];
@@ -37,10 +37,11 @@ int solve_quadratic(double a, double b, double c, double roots[2]);
 /// Method: roots are isolated by recursion on the derivatives. The roots of
 /// p^(k+1) split [lo, hi] into pieces on which p^(k) is monotone, so each
 /// piece holds at most one root of p^(k); one with a sign change is solved by
-/// Newton's method safeguarded by bisection (the bracket always holds the
-/// root) to full double precision. This runs as a loop from the linear
-/// derivative up to p itself. Unlike Ferrari/Cardano it never takes square
-/// roots of rounded discriminants, so grazing rays do not lose roots.
+/// Halley's method safeguarded by bisection (the bracket always holds the
+/// root) to full double precision. This runs as a loop from the lowest
+/// derivatives (the quadratic one in closed form) up to p itself. Unlike
+/// Ferrari/Cardano it never takes square roots of rounded discriminants, so
+/// grazing rays do not lose roots.
 ///
 /// Details the caller may rely on:
 ///  - Leading zero coefficients are dropped (degree is lowered), so a nominal
@@ -55,8 +56,8 @@ int solve_quadratic(double a, double b, double c, double roots[2]);
 ///    as accurately as a simple root of p'. Two roots closer than the
 ///    precision can resolve (≈ 1e-8 relative for a quadratic cluster) merge
 ///    into that one root; a pair 1e-6 apart is still resolved.
-///  - degree must be ≤ kMaxPolyDegree (otherwise, and for lo > hi or NaN
-///    bounds, returns 0). Infinite bounds are not supported (clip first).
+///  - degree must be ≤ kMaxPolyDegree; otherwise, and for lo > hi or NaN or
+///    infinite bounds (clip to a finite range first), returns 0.
 int real_roots_in_interval(const double* coeffs, int degree, double lo, double hi, double* roots);
 
 /// The building block of real_roots_in_interval, for callers that already

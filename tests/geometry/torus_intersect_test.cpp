@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -118,17 +119,49 @@ LD worst_violation(const RefRay& ref, LD a, LD b, bool want_inside) {
   return worst;
 }
 
+// The minimum of g (of −g if !of_g) over [a, b] (coarse sampling, then a
+// golden-section search around the smallest sample).
+LD extreme_value(const RefRay& ref, LD a, LD b, bool of_g) {
+  auto h = [&](LD t) { return of_g ? ref.g(t) : -ref.g(t); };
+  constexpr int kN = 24;
+  int best = 0;
+  LD best_h = INFINITY, ts[kN + 1];
+  for (int i = 0; i <= kN; ++i) {
+    ts[i] = i == kN ? b : a + (b - a) * i / kN;
+    const LD v = h(ts[i]);
+    if (v < best_h) best_h = v, best = i;
+  }
+  LD lo = ts[std::max(best - 1, 0)], hi = ts[std::min(best + 1, kN)];
+  const LD phi = 0.6180339887498948482L;
+  LD x1 = hi - phi * (hi - lo), x2 = lo + phi * (hi - lo);
+  LD h1 = h(x1), h2 = h(x2);
+  for (int it = 0; it < 60; ++it) {
+    if (h1 > h2) {
+      lo = x1, x1 = x2, h1 = h2;
+      x2 = lo + phi * (hi - lo), h2 = h(x2);
+    } else {
+      hi = x2, x2 = x1, h2 = h1;
+      x1 = hi - phi * (hi - lo), h1 = h(x1);
+    }
+  }
+  return std::min({best_h, h1, h2});
+}
+
 struct Stats {
   LD worst_violation = 0;  // relative to the torus size
   LD worst_end_g = 0;      // |g| at a surface end, relative to (R + r)²
   long rays = 0, spans = 0;
 };
 
+// The longest misclassified stretch of a ray allowed, relative to the torus
+// size (R + r). The requirement is ~1e-6; the implementation achieves ~1e-10
+// on these rays, so this leaves room for other compilers' rounding only.
+constexpr double kMaxViolation = 1e-8;
+
 // Checks one ray against the reference and returns a description of the
-// first problem, or "" if none. max_violation: the longest misclassified
-// stretch allowed, relative to the torus size.
-std::string check_ray(double R, double r, const Vec3& o, const Vec3& d, double t_min, double t_max, Stats& stats,
-                      bool dense = false, double max_violation = 1e-6) {
+// first problem, or "" if none.
+std::string check_ray(double R, double r, const Vec3& o, const Vec3& d, double t_min, double t_max,
+                      Stats& stats, bool dense = false) {
   TorusSpan s[2];
   const int n = intersect_torus(R, r, o, d, t_min, t_max, s);
   ++stats.rays;
@@ -161,6 +194,15 @@ std::string check_ray(double R, double r, const Vec3& o, const Vec3& d, double t
     if (s[i].enters) stats.worst_end_g = std::max(stats.worst_end_g, std::abs(ref.g(s[i].t_in)) / (B * B));
     if (s[i].leaves) stats.worst_end_g = std::max(stats.worst_end_g, std::abs(ref.g(s[i].t_out)) / (B * B));
   }
+  // No phantoms: every span holds an inside point and every gap between
+  // spans an outside one, to within the reference's own rounding.
+  const LD ref_noise = 16 * std::numeric_limits<LD>::epsilon() * B *
+                       (std::abs(ref.ox) + std::abs(ref.oy) + std::abs(ref.oz) + B +
+                        dn * std::max(std::abs(static_cast<LD>(lo)), std::abs(static_cast<LD>(hi))));
+  for (int i = 0; i < n; ++i) {
+    if (extreme_value(ref, s[i].t_in, s[i].t_out, true) > ref_noise) return "phantom span";
+    if (i > 0 && extreme_value(ref, s[i - 1].t_out, s[i].t_in, false) > ref_noise) return "phantom gap";
+  }
   // Spans inside, gaps outside.
   LD worst = 0;
   LD prev = lo;
@@ -172,7 +214,12 @@ std::string check_ray(double R, double r, const Vec3& o, const Vec3& d, double t
   worst = std::max(worst, worst_violation(ref, prev, hi, false));
   worst *= to_rel;
   stats.worst_violation = std::max(stats.worst_violation, worst);
-  if (worst > max_violation) return "misclassified stretch of relative length " + std::to_string(static_cast<double>(worst));
+  if (worst > kMaxViolation) {
+    char msg[80];
+    std::snprintf(msg, sizeof msg, "misclassified stretch of relative length %.3g",
+                  static_cast<double>(worst));
+    return msg;
+  }
   if (dense) {
     // Brute force: 1e5 samples; a disagreement is allowed only right at a
     // reported end or where the reference itself is within rounding of 0.
@@ -230,8 +277,10 @@ TEST(TorusIntersect, RayStartingInside) {
   expect_spans(spans_of(3, 1, {3, 0, 0}, {-1, 0, 0}, -kInf, 0), {{-1, 0, true, false}}, 1e-14);
   expect_spans(spans_of(3, 1, {3, 0, 0}, {0, 0, 1}, -0.5, 0.5), {{-0.5, 0.5, false, false}}, 0);
   expect_spans(spans_of(3, 1, {3, 0, 0}, {0, 0, 1}, 2, 5), {}, 0);
-  // A span that ends exactly at t_max is still a cut end.
-  expect_spans(spans_of(3, 1, {3, 0, 0}, {0, 0, 1}, 0, 1), {{0, 1, false, false}}, 0);
+  // A crossing exactly at t_max or t_min counts as a crossing.
+  expect_spans(spans_of(3, 1, {3, 0, 0}, {0, 0, 1}, 0, 1), {{0, 1, false, true}}, 0);
+  expect_spans(spans_of(3, 1, {3, 0, 0}, {0, 0, 1}, -1, 0), {{-1, 0, true, false}}, 0);
+  expect_spans(spans_of(3, 1, {3, 0, 0}, {0, 0, 1}, -1, 1), {{-1, 1, true, true}}, 0);
 }
 
 TEST(TorusIntersect, FarEye) {
@@ -242,19 +291,16 @@ TEST(TorusIntersect, FarEye) {
     const double tol = 4e-15 * dist;
     expect_spans(spans_of(3, 1, {-dist, 0, 0.5}, {1, 0, 0}),
                  {{dist - 3 - w, dist - 3 + w}, {dist + 3 - w, dist + 3 + w}}, tol);
-    // The same line from an oblique eye: o on the line x = t, y = 0, z = 0.5.
-    const Vec3 dir = normalize({1, 0, 0});
-    expect_spans(spans_of(3, 1, Vec3{-dist, 0, 0.5}, dir * 3),
+    // The same line with |d| = 3.
+    expect_spans(spans_of(3, 1, Vec3{-dist, 0, 0.5}, {3, 0, 0}),
                  {{(dist - 3 - w) / 3, (dist - 3 + w) / 3}, {(dist + 3 - w) / 3, (dist + 3 + w) / 3}}, tol);
   }
-  // An eye 1e4 away on a diagonal, aimed through the centre of the tube at
-  // (3, 0, 0): that chord of the tube has length 2 and is centred on t = 1.
+  // An eye 1e4 away on a diagonal, aimed at the tube's core point (3, 0, 0),
+  // reached at t = 1: some span straddles t = 1, with both ends on the
+  // surface, and the whole ray agrees with the reference.
   const Vec3 target{3, 0, 0};
   const Vec3 eye = target + normalize({1, 2, 0.5}) * 1e4;
   const Vec3 d = target - eye;
-  // Local geometry of the chord: the direction meets the tube's circle
-  // section (in the plane through the axis) obliquely, so check only that
-  // the span straddles t = 1 and that its ends are on the surface.
   const std::vector<TorusSpan> got = spans_of(3, 1, eye, d);
   ASSERT_FALSE(got.empty());
   bool straddles = false;
@@ -262,6 +308,8 @@ TEST(TorusIntersect, FarEye) {
     straddles = straddles || (s.t_in < 1 && s.t_out > 1);
     for (double t : {s.t_in, s.t_out}) EXPECT_NEAR(torus_implicit(3, 1, eye + t * d), 0, 1e-10);
   }
+  Stats stats;
+  EXPECT_EQ(check_ray(3, 1, eye, d, -kInf, kInf, stats, true), "");
   EXPECT_TRUE(straddles);
 }
 
@@ -277,19 +325,19 @@ TEST(TorusIntersect, TangentToTubeTop) {
       expect_spans(got, {}, 0);
     } else {
       const double w = std::sqrt((1 - z) * (1 + z));  // (|x| − 3)² ≤ 1 − z²
-      expect_spans(got, {{7 - w, 7 + w}, {13 - w, 13 + w}}, 1e-11);
+      expect_spans(got, {{7 - w, 7 + w}, {13 - w, 13 + w}}, 1e-12);
     }
     // Along x over y = 3: tangent to the top circle at (0, 3, z). The top
     // circle is parabolic and this is its asymptotic direction, so the
-    // contact is of fourth order, g ≈ x⁴/36 − (1 − z²): with g's rounding
-    // ~1e-16 and slope ~5e-7 at the ends, ~1e-9 is the best achievable.
+    // contact is of fourth order, g ≈ x⁴/36 − (1 − z²): in double precision
+    // alone the ends would be uncertain by ~1e-9.
     got = spans_of(3, 1, {-10, 3, z}, {1, 0, 0});
     if (e >= 0) {
       expect_spans(got, {}, 0);
     } else {
       const double w = std::sqrt((1 - z) * (1 + z));
       const double x = std::sqrt(6 * w + w * w);  // √(x² + 9) ≤ 3 + w
-      expect_spans(got, {{10 - x, 10 + x}}, 1e-9);
+      expect_spans(got, {{10 - x, 10 + x}}, 1e-12);
     }
   }
 }
@@ -345,20 +393,19 @@ TEST(TorusIntersect, LinesThroughTheInnerSaddle) {
   // saddle there: along z it stays outside, along y inside, and along the
   // asymptotic directions tan α = √2 (zero normal curvature) the contact is
   // of fourth order (the cubic term vanishes by symmetry): a quadruple root.
-  // Perturbing such a line by one ulp opens or closes a span of length
-  // ~ε^¼ ≈ 1e-4 of the torus, so no double-precision method can place it
-  // better than that; everywhere else the usual 1e-6 applies.
+  // Perturbing such a line by one ulp opens or closes a span of ~ε^¼ ≈ 1e-4
+  // of the torus, so double precision alone cannot classify it; these are
+  // the cases the double-double check of uncertain samples is for.
   Stats stats;
   const double asymptotic = std::atan(std::sqrt(2.0));
-  for (double alpha : {0.0, 0.3, asymptotic - 1e-6, asymptotic, asymptotic + 1e-6, 1.2, std::numbers::pi / 2, std::numbers::pi - asymptotic,
-                       -asymptotic}) {
+  for (double alpha : {0.0, 0.3, asymptotic - 1e-6, asymptotic, asymptotic + 1e-6, 1.2, std::numbers::pi / 2,
+                       std::numbers::pi - asymptotic, -asymptotic}) {
     for (double e : {0.0, 1e-9, -1e-9, 1e-12, -1e-12}) {
       const Vec3 dir{0, std::sin(alpha), std::cos(alpha)};
       for (double back : {0.0, 0.5, 10.0, 1e3}) {
         const Vec3 o = Vec3{2 + e, 0, 0} - back * dir;
         for (double t_min : {-kInf, 0.0}) {
-          const double limit = std::abs(std::abs(std::tan(alpha)) - std::sqrt(2.0)) < 1e-12 ? 2e-4 : 1e-6;
-          const std::string err = check_ray(3, 1, o, dir, t_min, kInf, stats, back == 10, limit);
+          const std::string err = check_ray(3, 1, o, dir, t_min, kInf, stats, back == 10);
           EXPECT_EQ(err, "") << "alpha " << alpha << " e " << e << " back " << back;
         }
       }
@@ -421,9 +468,10 @@ TEST(TorusNormal, OutwardGradient) {
   for (int i = 0; i < 1000; ++i) {
     const Vec3 p{uni(rng), uni(rng), uni(rng) / 4};
     const double h = 1e-6;
-    const Vec3 grad{(torus_implicit(3, 1, p + Vec3{h, 0, 0}) - torus_implicit(3, 1, p - Vec3{h, 0, 0})) / (2 * h),
-                    (torus_implicit(3, 1, p + Vec3{0, h, 0}) - torus_implicit(3, 1, p - Vec3{0, h, 0})) / (2 * h),
-                    (torus_implicit(3, 1, p + Vec3{0, 0, h}) - torus_implicit(3, 1, p - Vec3{0, 0, h})) / (2 * h)};
+    const Vec3 grad{
+        (torus_implicit(3, 1, p + Vec3{h, 0, 0}) - torus_implicit(3, 1, p - Vec3{h, 0, 0})) / (2 * h),
+        (torus_implicit(3, 1, p + Vec3{0, h, 0}) - torus_implicit(3, 1, p - Vec3{0, h, 0})) / (2 * h),
+        (torus_implicit(3, 1, p + Vec3{0, 0, h}) - torus_implicit(3, 1, p - Vec3{0, 0, h})) / (2 * h)};
     EXPECT_LT(length(torus_normal(3, 1, p) - normalize(grad)), 1e-6) << p.x << " " << p.y << " " << p.z;
   }
   // Degenerate points: the axis and the core circle.
@@ -443,8 +491,8 @@ struct Shape {
 
 // Ring tori fat and thin (R/r up to 1e5), horn, spindle, sphere, and the
 // same shape at three scales.
-constexpr Shape kShapes[] = {{3, 1}, {1, 0.25}, {10, 0.1},  {1, 1e-3},   {100, 1e-3},
-                             {1, 1}, {0.5, 1},  {0, 1},     {300, 100}, {3e-3, 1e-3}};
+constexpr Shape kShapes[] = {{3, 1}, {1, 0.25}, {10, 0.1}, {1, 1e-3},  {100, 1e-3},
+                             {1, 1}, {0.5, 1},  {0, 1},    {300, 100}, {3e-3, 1e-3}};
 
 Vec3 random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> gauss;
@@ -526,7 +574,8 @@ TEST(TorusIntersect, RandomRaysAgainstReference) {
       default: {  // starting inside the solid: a random point of a tube cross-section
         double rho;
         do {
-          const double theta = uni(-std::numbers::pi, std::numbers::pi), phi = uni(-std::numbers::pi, std::numbers::pi);
+          const double theta = uni(-std::numbers::pi, std::numbers::pi),
+                       phi = uni(-std::numbers::pi, std::numbers::pi);
           const double k = r * std::sqrt(unit(rng));
           rho = R + k * std::cos(phi);
           o = {rho * std::cos(theta), rho * std::sin(theta), k * std::sin(phi)};
@@ -547,16 +596,16 @@ TEST(TorusIntersect, RandomRaysAgainstReference) {
     }
     const std::string err = check_ray(R, r, o, d, t_min, t_max, stats, i % 1000 == 0);
     if (!err.empty() && ++failures <= 10) {
-      ADD_FAILURE() << err << "\n  R=" << R << " r=" << r << std::hexfloat << " o={" << o.x << ", " << o.y << ", "
-                    << o.z << "} d={" << d.x << ", " << d.y << ", " << d.z << "} t=[" << t_min << ", " << t_max
-                    << "]";
+      ADD_FAILURE() << err << "\n  R=" << R << " r=" << r << std::hexfloat << " o={" << o.x << ", " << o.y
+                    << ", " << o.z << "} d={" << d.x << ", " << d.y << ", " << d.z << "} t=[" << t_min << ", "
+                    << t_max << "]";
     }
   }
   EXPECT_EQ(failures, 0);
-  RecordProperty("worst_violation", std::to_string(static_cast<double>(stats.worst_violation)));
-  std::printf("  %ld rays, %ld spans; worst misclassified stretch %.3g of the torus size, worst |g| at an end %.3g\n",
-              stats.rays, stats.spans, static_cast<double>(stats.worst_violation),
-              static_cast<double>(stats.worst_end_g));
+  std::printf(
+      "  %ld rays, %ld spans; worst misclassified stretch %.3g of the torus size, worst |g| at an end %.3g\n",
+      stats.rays, stats.spans, static_cast<double>(stats.worst_violation),
+      static_cast<double>(stats.worst_end_g));
 }
 
 }  // namespace

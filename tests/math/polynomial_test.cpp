@@ -102,7 +102,7 @@ TEST(SolveQuadratic, DoubleRootReturnedOnce) {
 
 TEST(SolveQuadratic, DegenerateAndExtreme) {
   double r[2];
-  EXPECT_EQ(solve_quadratic(1, 0, 1, r), 0);  // complex
+  EXPECT_EQ(solve_quadratic(1, 0, 1, r), 0);   // complex
   ASSERT_EQ(solve_quadratic(0, 2, -4, r), 1);  // linear
   EXPECT_EQ(r[0], 2);
   EXPECT_EQ(solve_quadratic(0, 0, 1, r), 0);
