@@ -243,9 +243,7 @@ void intersect_quadric(const Primitive& prim, uint32_t id, const Vec3& o, const 
   if (!clip_to_box(prim.local_box, o, d, t0, t1)) return;
   auto inside = [&](double t) {
     const Vec3 p = o + t * d;
-    return quadric_value(c, p) < 0 && p.x > prim.local_box.lo.x && p.x < prim.local_box.hi.x &&
-           p.y > prim.local_box.lo.y && p.y < prim.local_box.hi.y && p.z > prim.local_box.lo.z &&
-           p.z < prim.local_box.hi.z;
+    return quadric_value(c, p) < 0 && strictly_inside(prim.local_box, p);
   };
   spans_from_breakpoints(bp, n, t0, t1, id, inside, tol, out);
 }
@@ -371,7 +369,7 @@ bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& me
   const Box& b = prim.local_box;
   switch (prim.type) {
     case PrimitiveType::kBlock:
-      return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
+      return strictly_inside(b, p);
     case PrimitiveType::kSphere:
       return dot(p, p) < prim.p[0] * prim.p[0];
     case PrimitiveType::kCylinder: {
@@ -385,8 +383,7 @@ bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& me
     case PrimitiveType::kHalfspace:
       return prim.p[0] * p.x + prim.p[1] * p.y + prim.p[2] * p.z < prim.p[3];
     case PrimitiveType::kQuadric:
-      return quadric_value(prim.p, p) < 0 && p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y &&
-             p.z > b.lo.z && p.z < b.hi.z;
+      return quadric_value(prim.p, p) < 0 && strictly_inside(b, p);
     case PrimitiveType::kMesh: {
       // Parity of crossings along +x (a ray from the point).
       int count = 0;

@@ -41,6 +41,11 @@ struct Box {
   Vec3 center() const { return (lo + hi) * 0.5; }
 };
 
+/// True when p is in the open box (not on its boundary).
+inline bool strictly_inside(const Box& b, const Vec3& p) {
+  return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
+}
+
 inline Box intersect(const Box& a, const Box& b) { return {vmax(a.lo, b.lo), vmin(a.hi, b.hi)}; }
 inline Box merge(Box a, const Box& b) {
   a.extend(b);
@@ -79,7 +84,8 @@ inline bool clip_to_box(const Box& b, const Vec3& o, const Vec3& d, double& t0, 
 /// box tests on its way through a tree (no division per box).
 struct RaySlabs {
   Vec3 o, d, inv;
-  RaySlabs(const Vec3& origin, const Vec3& dir) : o(origin), d(dir), inv{1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z} {}
+  RaySlabs(const Vec3& origin, const Vec3& dir)
+      : o(origin), d(dir), inv{1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z} {}
 };
 
 /// clip_to_box with the reciprocal direction precomputed.
