@@ -162,12 +162,7 @@ class SceneBuilder {
       }
     if (geometric_roots == 1 && is_group(ast_.nodes[static_cast<size_t>(last_geometric)]))
       region_level_parent_ = last_geometric;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it)
-      pending_.push_back({*it, 0, State{Mat4::identity(), 0, -1}, 0});
-    // Children get their indices in order; slot numbers are filled in as
-    // each BuildNode is created, so the stack keeps the child order.
-    for (size_t i = 0; i < roots.size(); ++i) build_nodes_[0].children.push_back(0);
-    fill_slots(0, roots.size());
+    push_children(roots, 0, State{Mat4::identity(), 0, -1});
     while (!pending_.empty()) {
       Pending p = pending_.back();
       pending_.pop_back();
@@ -206,16 +201,6 @@ class SceneBuilder {
     return n.modifiers.find('*') != std::string::npos || n.modifiers.find('%') != std::string::npos;
   }
 
-  // The pending entries pushed for a parent carry their child slot; set the
-  // slot numbers of the last `count` entries pushed (in reverse order).
-  void fill_slots(uint32_t parent, size_t count) {
-    for (size_t i = 0; i < count; ++i) {
-      Pending& p = pending_[pending_.size() - 1 - i];
-      p.parent = parent;
-      p.child_slot = i;
-    }
-  }
-
   uint32_t add_build_node(const Pending& p, BuildNode node) {
     const auto index = static_cast<uint32_t>(build_nodes_.size());
     build_nodes_.push_back(std::move(node));
@@ -223,11 +208,11 @@ class SceneBuilder {
     return index;
   }
 
-  void push_children(const scad::Node& n, uint32_t self, const State& state) {
-    build_nodes_[self].children.assign(n.children.size(), 0);
-    for (auto it = n.children.rbegin(); it != n.children.rend(); ++it)
-      pending_.push_back({*it, self, state, 0});
-    fill_slots(self, n.children.size());
+  // Queues the children of BuildNode `self`, first child on top of the
+  // stack; each records its slot so the child order survives the stack.
+  void push_children(const std::vector<int>& children, uint32_t self, const State& state) {
+    build_nodes_[self].children.assign(children.size(), 0);
+    for (size_t i = children.size(); i-- > 0;) pending_.push_back({children[i], self, state, i});
   }
 
   Mat4 checked(const Mat4& m, const scad::Node& n) const {
@@ -301,7 +286,7 @@ class SceneBuilder {
     }
     if (wrapper) {
       const uint32_t self = add_build_node(p, BuildNode{op, true, 0, {}});
-      push_children(n, self, state);
+      push_children(n.children, self, state);
       return;
     }
     if (name == "camera" || name == "light" || name == "background") {
