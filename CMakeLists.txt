@@ -18,6 +18,7 @@ option(RAYCAST_WERROR "Treat warnings as errors" OFF)
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(PNG REQUIRED)
 find_package(CLI11 QUIET CONFIG)
 
 # Warnings and floating-point rules, collected on one interface target.
@@ -40,7 +41,7 @@ add_library(raycast::raycast ALIAS raycast)
 target_include_directories(raycast
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fmt TBB::tbb)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fmt TBB::tbb PNG::PNG)
 
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})

@@ -22,5 +22,6 @@ Scene load_scene(const std::string& path);
 /// Registers a subcommand; `run` is called when it was chosen.
 void add_query_command(CLI::App& app);
 void add_info_command(CLI::App& app);
+void add_render_command(CLI::App& app);
 
 }  // namespace raycast::cli

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "raycast 0.1.0");
   cli::add_query_command(app);
   cli::add_info_command(app);
+  cli::add_render_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -83,6 +83,19 @@ void spans_from_breakpoints(Breakpoint* bp, int n, double t0, double t1, uint32_
   piece(t1, SurfaceRef{});
 }
 
+// The part of [t0, t1] worth classifying: the local box's range, widened a
+// little so that a surface lying on the box (a cap, a clipping plane) gives
+// a breakpoint strictly inside and keeps its name; the ray's own ends are
+// kept where they cut tighter. False when the ray misses the box.
+bool classification_range(const Box& box, const Vec3& o, const Vec3& d, double& t0, double& t1) {
+  double a = t0, b = t1;
+  if (!clip_to_box(box, o, d, a, b)) return false;
+  const double margin = 1e-9 * (std::fabs(a) + std::fabs(b) + (b - a)) + 1e-300;
+  t0 = std::max(t0, a - margin);
+  t1 = std::min(t1, b + margin);
+  return true;
+}
+
 // Roots of a t² + b t + c in the local frame, as breakpoints on `face`.
 int add_quadratic_roots(double a, double b, double c, uint32_t face, double shift, Breakpoint* bp) {
   double roots[2];
@@ -150,7 +163,7 @@ void intersect_sphere(const Primitive& prim, uint32_t id, const Vec3& o, const V
 void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0,
                         double t1, const SpanTolerance& tol, SpanList& out) {
   const double h = prim.p[0], r1 = prim.p[1], r2 = prim.p[2];
-  if (!clip_to_box(prim.local_box, o, d, t0, t1)) return;
+  if (!classification_range(prim.local_box, o, d, t0, t1)) return;
   // Shift the parameter to the middle of the clipped range so the
   // coefficients stay small however far away the eye is.
   const double shift = 0.5 * (t0 + t1);
@@ -220,10 +233,8 @@ double quadric_value(const double* c, const Vec3& p) {
 void intersect_quadric(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
                        const SpanTolerance& tol, SpanList& out) {
   const double* c = prim.p;
-  const double shift = [&] {
-    double a = t0, b = t1;
-    return clip_to_box(prim.local_box, o, d, a, b) ? 0.5 * (a + b) : 0.0;
-  }();
+  if (!classification_range(prim.local_box, o, d, t0, t1)) return;
+  const double shift = 0.5 * (t0 + t1);
   const Vec3 q = o + shift * d;
   // Q(q + s d) = qa s² + qb s + qc.
   const double qa = c[0] * d.x * d.x + c[1] * d.y * d.y + c[2] * d.z * d.z + c[3] * d.x * d.y +
@@ -240,7 +251,6 @@ void intersect_quadric(const Primitive& prim, uint32_t id, const Vec3& o, const 
     bp[n++] = {(prim.local_box.lo[a] - o[a]) / d[a], static_cast<uint32_t>(1 + 2 * a)};
     bp[n++] = {(prim.local_box.hi[a] - o[a]) / d[a], static_cast<uint32_t>(2 + 2 * a)};
   }
-  if (!clip_to_box(prim.local_box, o, d, t0, t1)) return;
   auto inside = [&](double t) {
     const Vec3 p = o + t * d;
     return quadric_value(c, p) < 0 && strictly_inside(prim.local_box, p);

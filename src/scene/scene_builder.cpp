@@ -151,6 +151,7 @@ class SceneBuilder {
 
   void build() {
     out_.materials.push_back(Material{});
+    out_.textures.push_back(Texture{});
     build_nodes_.push_back({});  // the root: an implicit union of the top-level statements
     // Regions: the top-level objects, looking through one enclosing group.
     const std::vector<int>& roots = ast_.roots;
@@ -270,17 +271,20 @@ class SceneBuilder {
     } else if (name == "color") {
       Args args(n, {"c", "alpha"});
       Material m = out_.materials[state.material];
+      const Texture tex = out_.textures[state.material];
       m.color = color_argument(args, "c", m.color);
       if (args.has("alpha")) {
         m.color.a = args.number("alpha", 1);
         if (m.color.a < 0 || m.color.a > 1)
           throw Error(args.get("alpha")->loc, "color(): 'alpha' must be between 0 and 1");
       }
-      state.material = add_material(std::move(m));
+      state.material = add_material(std::move(m), tex);
     } else if (name == "material") {
-      state.material = add_material(material(Args(n, {"name", "color", "ambient", "diffuse", "specular",
-                                                      "shininess", "reflect", "transmit", "ior", "density"}),
-                                             out_.materials[state.material]));
+      const Args args(
+          n, {"name", "color", "ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior",
+              "density", "pattern", "pattern_color", "pattern_scale", "line_width", "image"});
+      Material m = material(args, out_.materials[state.material]);
+      state.material = add_material(std::move(m), texture(args, out_.textures[state.material]));
     } else {
       wrapper = false;
     }
@@ -351,8 +355,9 @@ class SceneBuilder {
     return padded(b);
   }
 
-  uint32_t add_material(Material m) {
+  uint32_t add_material(Material m, const Texture& tex) {
     out_.materials.push_back(std::move(m));
+    out_.textures.push_back(tex);
     return static_cast<uint32_t>(out_.materials.size() - 1);
   }
 
@@ -471,6 +476,50 @@ class SceneBuilder {
     m.ior = positive("ior", base.ior);
     m.density = positive("density", base.density);
     return m;
+  }
+
+  // material()'s surface pattern: checker, grid or an image (PNG, found
+  // relative to the scene file).
+  Texture texture(const Args& args, const Texture& base) {
+    Texture t = base;
+    if (const Value* v = args.get("pattern")) {
+      const std::string kind = args.string("pattern", "");
+      if (kind == "none")
+        t.kind = Texture::Kind::kNone;
+      else if (kind == "checker")
+        t.kind = Texture::Kind::kChecker;
+      else if (kind == "grid")
+        t.kind = Texture::Kind::kGrid;
+      else if (kind == "image")
+        t.kind = Texture::Kind::kImage;
+      else
+        throw Error(v->loc, "material(): 'pattern' must be \"none\", \"checker\", \"grid\" or \"image\"");
+    }
+    t.color2 = color_argument(args, "pattern_color", t.color2);
+    t.scale = args.number("pattern_scale", t.scale);
+    if (!(t.scale > 0))
+      throw Error(args.get("pattern_scale")->loc, "material(): 'pattern_scale' must be positive");
+    t.line_width = args.number("line_width", t.line_width);
+    if (!(t.line_width > 0 && t.line_width < 1))
+      throw Error(args.get("line_width")->loc, "material(): 'line_width' must be between 0 and 1");
+    if (const Value* v = args.get("image")) {
+      const std::string file = args.string("image", "");
+      std::string path = file;
+      const std::string& scene_file = *ast_.file;
+      const size_t slash = scene_file.find_last_of('/');
+      if (!file.empty() && file[0] != '/' && slash != std::string::npos)
+        path = scene_file.substr(0, slash + 1) + file;
+      try {
+        out_.images.push_back(read_png(path));
+      } catch (const Error& e) {
+        throw Error(v->loc, fmt::format("material(): cannot use image \"{}\": {}", file, e.message()));
+      }
+      t.image = static_cast<int>(out_.images.size() - 1);
+      if (!args.has("pattern")) t.kind = Texture::Kind::kImage;
+    }
+    if (t.kind == Texture::Kind::kImage && t.image < 0)
+      throw Error(args.node().loc, "material(): pattern \"image\" needs an 'image' file");
+    return t;
   }
 
   void scene_setting(const scad::Node& n, const State& state) {

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "csg/csg_tree.hpp"
+#include "io/image.hpp"
+#include "render/texture.hpp"
 #include "raycast/scene.hpp"
 
 namespace raycast {
@@ -14,9 +16,11 @@ struct Scene::Impl {
   CsgTree tree;
   std::vector<PrimitiveInfo> primitive_info;  // parallel to tree.primitives
   std::vector<Material> materials;            // [0] is the default
+  std::vector<Texture> textures;              // parallel to materials
+  std::vector<ImageF> images;                 // image textures, by Texture::image
   std::vector<Light> lights;
   Camera camera;
-  Color background{0.0, 0.0, 0.0, 1.0};
+  Color background{0.16, 0.17, 0.20, 1.0};  // a dark slate: models of any colour stand out
   std::vector<std::string> regions;
   SceneStats stats;
   Bounds bounds;

@@ -308,3 +308,39 @@ TEST(Transforms, RotateAboutAnAxisAndMirror) {
 
 }  // namespace
 }  // namespace raycast
+
+namespace raycast {
+namespace {
+
+// Regression: a cap or clipping plane that lies exactly on the primitive's
+// box used to lose its name when rounding put the cap's crossing a hair
+// before the box's entry (the span then began "inside", with no surface).
+TEST(Primitives, RaysFromOutsideAlwaysEnterAndLeaveBySurfaces) {
+  const char* shapes[] = {
+      "rotate([10, 20, 30]) cylinder(h = 3, r = 1);",
+      "translate([0.3, 0, 0]) rotate([40, 0, 10]) cylinder(h = 2, r1 = 1.5, r2 = 0.5, center = true);",
+      "scale([1, 2, 0.5]) quadric(coefficients = [1, 1, 0, 0, 0, 0, 0, 0, -1, 0], bounds = [[-2, -2, 0], [2, "
+      "2, 3]]);",
+      "rotate([33, 44, 55]) cube([1, 2, 3], center = true);",
+      "rotate([70, 0, 20]) torus(R = 2, r = 0.5);",
+  };
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const char* text : shapes) {
+    const Scene scene = Scene::from_string(text);
+    int hits = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const Vec3 o = normalize(Vec3{u(rng), u(rng), u(rng)}) * 20;
+      const Vec3 target{2 * u(rng), 2 * u(rng), 2 * u(rng)};
+      for (const Segment& s : cast(scene, o, target - o)) {
+        ASSERT_GE(s.in.primitive, 0) << text << " ray " << i;
+        ASSERT_GE(s.out.primitive, 0) << text << " ray " << i;
+        ++hits;
+      }
+    }
+    EXPECT_GT(hits, 2000) << text;
+  }
+}
+
+}  // namespace
+}  // namespace raycast

@@ -1,0 +1,189 @@
+// raycast render: shaded pictures, with depth, normal and id maps.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <raycast/render.hpp>
+
+#include "cli.hpp"
+
+namespace raycast::cli {
+
+namespace {
+
+struct RenderCliOptions {
+  std::string scene, output, depth, normals, ids;
+  std::string size = "800x600";
+  std::string camera, projection, shadows = "on", aa = "none";
+  double fov = 0;
+  int max_depth = 3, samples = 4, threads = 0;
+  uint64_t seed = 0;
+  bool verbose = false, json = false, quiet = false;
+};
+
+void parse_size(const std::string& text, int& w, int& h) {
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  auto [mid, e1] = std::from_chars(begin, end, w);
+  bool ok = e1 == std::errc() && mid != end && *mid == 'x';
+  if (ok) {
+    auto [last, e2] = std::from_chars(mid + 1, end, h);
+    ok = e2 == std::errc() && last == end;
+  }
+  if (!ok || w <= 0 || h <= 0)
+    throw UsageError(fmt::format("--size: expected WIDTHxHEIGHT, found '{}'", text));
+}
+
+// OpenSCAD's --camera=EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z.
+void parse_camera(const std::string& text, Camera& c) {
+  std::vector<double> v;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string part = text.substr(pos, comma - pos);
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || !std::isfinite(x))
+      throw UsageError(fmt::format(
+          "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
+    v.push_back(x);
+    pos = comma + 1;
+  }
+  if (v.size() == 7)
+    throw UsageError(
+        "--camera: OpenSCAD's gimbal form (7 numbers) is not supported; give EYE,CENTER (6 numbers)");
+  if (v.size() != 6)
+    throw UsageError(fmt::format(
+        "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found {}", v.size()));
+  c.eye = {v[0], v[1], v[2]};
+  c.center = {v[3], v[4], v[5]};
+  if (!(dot(c.center - c.eye, c.center - c.eye) > 0))
+    throw UsageError("--camera: the eye and the centre must differ");
+  // Z up, unless the view is straight up or down.
+  c.up = length(cross(c.center - c.eye, Vec3{0, 0, 1})) > 1e-9 * length(c.center - c.eye) ? Vec3{0, 0, 1}
+                                                                                          : Vec3{0, 1, 0};
+}
+
+std::string default_output(const std::string& scene) {
+  if (scene == "-") return "out.png";
+  std::string base = scene.substr(scene.find_last_of('/') + 1);
+  const size_t dot = base.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) base = base.substr(0, dot);
+  return base + ".png";
+}
+
+void run_render(const RenderCliOptions& opt) {
+  RenderOptions ro;
+  parse_size(opt.size, ro.width, ro.height);
+  if (opt.shadows != "on" && opt.shadows != "off") throw UsageError("--shadows: expected on or off");
+  ro.shadows = opt.shadows == "on";
+  if (opt.aa == "none")
+    ro.aa = AntiAliasing::kNone;
+  else if (opt.aa == "grid")
+    ro.aa = AntiAliasing::kGrid;
+  else if (opt.aa == "jitter")
+    ro.aa = AntiAliasing::kJitter;
+  else if (opt.aa == "adaptive")
+    ro.aa = AntiAliasing::kAdaptive;
+  else
+    throw UsageError("--aa: expected none, grid, jitter or adaptive");
+  if (opt.projection != "" && opt.projection != "perspective" && opt.projection != "ortho")
+    throw UsageError("--projection: expected perspective or ortho");
+  if (opt.fov != 0 && !(opt.fov > 0 && opt.fov < 180))
+    throw UsageError("--fov: expected an angle between 0 and 180");
+  if (opt.samples < 1 || opt.samples > 1024) throw UsageError("--samples: expected 1 to 1024");
+  if (opt.max_depth < 0 || opt.max_depth > 64) throw UsageError("--max-depth: expected 0 to 64");
+  if (opt.threads < 0) throw UsageError("--threads: expected a positive count");
+  ro.max_depth = opt.max_depth;
+  ro.samples = opt.samples;
+  ro.threads = opt.threads;
+  ro.seed = opt.seed;
+  ro.want_depth = !opt.depth.empty();
+  ro.want_normals = !opt.normals.empty();
+  ro.want_ids = !opt.ids.empty();
+
+  const Scene scene = load_scene(opt.scene);
+  // The view: --camera, else the scene's camera, else the automatic one;
+  // --projection and --fov adjust whichever it is.
+  const bool ortho_flag = opt.projection == "ortho";
+  const double aspect = static_cast<double>(ro.width) / ro.height;
+  Camera cam = scene.camera().present && opt.camera.empty()
+                   ? scene.camera()
+                   : automatic_camera(scene, aspect, ortho_flag, opt.fov > 0 ? opt.fov : 45);
+  if (!opt.camera.empty()) {
+    parse_camera(opt.camera, cam);
+    if (opt.projection.empty()) cam.orthographic = false;
+    // An orthographic view keeps the height that frames the model.
+  }
+  if (!opt.projection.empty()) cam.orthographic = ortho_flag;
+  if (opt.fov > 0) cam.fov = opt.fov;
+  ro.camera = cam;
+
+  const bool progress_bar = !opt.quiet && !opt.json && isatty(2);
+  if (progress_bar)
+    ro.progress = [](double f) {
+      const int filled = static_cast<int>(f * 40);
+      fmt::print(stderr, "\r[{:<40}] {:3.0f}%", std::string(filled, '#'), f * 100);
+    };
+  const RenderResult result = render(scene, ro);
+  if (progress_bar) fmt::print(stderr, "\r{:<50}\r", "");
+
+  const std::string output = opt.output.empty() ? default_output(opt.scene) : opt.output;
+  write_color_png(output, result);
+  double depth_scale = 0;
+  if (!opt.depth.empty()) depth_scale = write_depth(opt.depth, result);
+  if (!opt.normals.empty()) write_normals(opt.normals, result);
+  if (!opt.ids.empty()) write_ids(opt.ids, result);
+
+  const double rate = result.seconds > 0 ? result.rays / result.seconds : 0;
+  if (opt.json) {
+    nlohmann::json j{{"output", output},        {"size", {result.width, result.height}},
+                     {"rays", result.rays},     {"primary_rays", result.primary_rays},
+                     {"rays_per_second", rate}, {"seconds", result.seconds},
+                     {"threads", ro.threads}};
+    if (!opt.depth.empty()) j["depth_scale"] = depth_scale;
+    fmt::print(output == "-" ? stderr : stdout, "{}\n", j.dump());
+  } else if (opt.verbose) {
+    fmt::print(stderr, "raycast: {}x{} in {:.3f} s: {} rays ({} primary), {:.2f} Mrays/s -> {}\n",
+               result.width, result.height, result.seconds, result.rays, result.primary_rays, rate / 1e6,
+               output);
+    if (!opt.depth.empty() && depth_scale != 1)
+      fmt::print(stderr, "raycast: depth PNG: distance = code x {:.9g} (0 = no hit)\n", depth_scale);
+  }
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto opt = std::make_shared<RenderCliOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("render", "Render a shaded picture (PNG), optionally depth/normal/id maps");
+  cmd->add_option("scene", opt->scene, "Scene file (- for standard input)")->required();
+  cmd->add_option("-o,--output", opt->output, "Output PNG (- for standard output; default: SCENE.png)");
+  cmd->add_option("--size", opt->size, "Image size WIDTHxHEIGHT (default 800x600)");
+  cmd->add_option("--camera", opt->camera, "EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z");
+  cmd->add_option("--projection", opt->projection, "perspective or ortho");
+  cmd->add_option("--fov", opt->fov, "Vertical field of view, degrees (perspective)");
+  cmd->add_option("--shadows", opt->shadows, "on or off (default on)");
+  cmd->add_option("--max-depth", opt->max_depth, "Reflection/refraction bounces (default 3)");
+  cmd->add_option("--aa", opt->aa, "Anti-aliasing: none, grid, jitter or adaptive");
+  cmd->add_option("--samples", opt->samples, "Rays per pixel for anti-aliasing (default 4)");
+  cmd->add_option("--depth", opt->depth, "Write a depth map (.pfm float, or .png 16-bit)");
+  cmd->add_option("--normals", opt->normals, "Write a normal map (.png or .pfm)");
+  cmd->add_option("--ids", opt->ids, "Write the visible surfaces' ids as colours (.png)");
+  cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
+  cmd->add_option("--seed", opt->seed, "Seed for jittered sampling");
+  cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
+  cmd->add_flag("--json", opt->json, "Print a JSON summary");
+  cmd->add_flag("--quiet", opt->quiet, "No progress bar");
+  cmd->callback([opt] { run_render(*opt); });
+}
+
+}  // namespace raycast::cli

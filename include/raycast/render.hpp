@@ -1,0 +1,68 @@
+// raycast — shaded pictures (Roth's second application), depth, normal and
+// surface-id maps.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "raycast/scene.hpp"
+
+namespace raycast {
+
+enum class AntiAliasing { kNone, kGrid, kJitter, kAdaptive };
+
+struct RenderOptions {
+  int width = 800, height = 600;
+  /// The view. Unset: the scene's camera(...), or else automatic_camera().
+  std::optional<Camera> camera;
+  bool shadows = true;
+  /// Whitted recursion: how many reflection/refraction bounces (0: none).
+  int max_depth = 3;
+  AntiAliasing aa = AntiAliasing::kNone;
+  /// Rays per pixel for grid and jitter (grid rounds to a square); for
+  /// adaptive the most rays per pixel, spent only where the picture changes.
+  int samples = 4;
+  /// Adaptive: colour difference (0..1, largest channel, sRGB) that counts as an edge.
+  double adaptive_threshold = 0.06;
+  int threads = 0;  // 0: all cores
+  uint64_t seed = 0;
+  bool want_depth = false, want_normals = false, want_ids = false;
+  /// Called with the finished fraction (0..1) now and then, from one thread at a time.
+  std::function<void(double)> progress;
+};
+
+struct RenderResult {
+  int width = 0, height = 0;
+  std::vector<float> color;    // linear RGB, 3 floats per pixel, row 0 at the top
+  std::vector<float> depth;    // distance from the eye along the pixel's central ray; +inf: a miss
+  std::vector<float> normals;  // world-space unit normal, 3 per pixel; 0,0,0 for a miss
+  std::vector<uint32_t> ids;   // primitive index + 1 of the visible surface; 0 for a miss
+  Camera camera;               // the view used
+  uint64_t rays = 0;           // every ray cast: primary, shadow, reflected, refracted
+  uint64_t primary_rays = 0;
+  double seconds = 0;
+};
+
+/// Renders the scene. Throws raycast::Error for impossible options (size,
+/// samples). The result's bytes do not depend on the thread count.
+RenderResult render(const Scene& scene, const RenderOptions& options);
+
+/// OpenSCAD's --viewall look: from above-front-right, framing the bounds of
+/// the model (its bounded part) in a view of the given aspect (width/height).
+Camera automatic_camera(const Scene& scene, double aspect, bool orthographic, double fov = 45);
+
+/// Writes the colour as an 8-bit sRGB PNG ("-": standard output). The file
+/// is written whole or not at all.
+void write_color_png(const std::string& path, const RenderResult& result);
+/// Depth: ".pfm" float (misses +inf) or ".png" 16-bit gray, value =
+/// round(depth / depth_scale) clamped to 1..65535 and 0 for a miss; depth_scale
+/// is chosen as (far hit distance) / 65535 and returned.
+double write_depth(const std::string& path, const RenderResult& result);
+/// Normals: ".pfm" (3 floats) or ".png" (n·0.5 + 0.5 per channel, misses black).
+void write_normals(const std::string& path, const RenderResult& result);
+/// Surface ids as distinct colours (PNG), misses black.
+void write_ids(const std::string& path, const RenderResult& result);
+
+}  // namespace raycast

@@ -1,0 +1,182 @@
+// Shaded pictures against analytic truth: the cosine law, shadows,
+// determinism across thread counts, anti-aliasing ray counts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <raycast/render.hpp>
+
+namespace raycast {
+namespace {
+
+// A pixel's linear RGB.
+Vec3 pixel(const RenderResult& r, int x, int y) {
+  const size_t i = 3 * (static_cast<size_t>(y) * r.width + x);
+  return {r.color[i], r.color[i + 1], r.color[i + 2]};
+}
+
+Camera top_down_ortho(double height) {
+  Camera c;
+  c.present = true;
+  c.eye = {0, 0, 10};
+  c.center = {0, 0, 0};
+  c.up = {0, 1, 0};
+  c.orthographic = true;
+  c.height = height;
+  return c;
+}
+
+TEST(Render, TerminatorFollowsTheCosineLaw) {
+  // A white sphere lit from +x, seen from above in a parallel view: at
+  // image position x the normal is (x, y, ·) and n·l = x, so the colour is
+  // ambient + diffuse·max(0, x).
+  const Scene scene = Scene::from_string(
+      "light(direction = [-1, 0, 0]);"
+      "material(color = [1, 1, 1], ambient = 0.1, diffuse = 0.7, specular = 0) sphere(1);");
+  RenderOptions o;
+  o.width = o.height = 201;
+  o.camera = top_down_ortho(2.2);
+  const RenderResult r = render(scene, o);
+  const double px = 2.2 / 201;  // world units per pixel
+  int lit = 0, dark = 0;
+  for (int x = 0; x < 201; ++x) {
+    const double wx = (x + 0.5) * px - 1.1;
+    if (std::fabs(wx) > 0.98) continue;  // the silhouette
+    const Vec3 c = pixel(r, x, 100);
+    const double want = 0.1 + 0.7 * std::max(0.0, wx);
+    EXPECT_NEAR(c.x, want, 2e-6) << "x = " << wx;
+    EXPECT_NEAR(c.y, c.x, 1e-7);
+    (wx > 0 ? lit : dark) += 1;
+  }
+  EXPECT_GT(lit, 80);
+  EXPECT_GT(dark, 80);
+}
+
+// A floor (top at z = 0) and a ball above it, lit at 45 degrees so that the
+// shadow falls beside the ball, seen from straight above.
+const char* kShadowScene =
+    "light(direction = [-1, 0, -1]);"
+    "material(color = [1, 1, 1], ambient = 0.2, diffuse = 0.6, specular = 0) {"
+    "  translate([-6, -6, -1]) cube([12, 12, 1]);"
+    "  translate([0, 0, 3]) sphere(1);"
+    "}";
+
+TEST(Render, PointInShadowGetsOnlyAmbientAndShadowsOffRemovesExactlyThat) {
+  const Scene scene = Scene::from_string(kShadowScene);
+  RenderOptions o;
+  o.width = o.height = 121;
+  o.camera = top_down_ortho(12);
+  o.want_ids = true;
+  const RenderResult on = render(scene, o);
+  o.shadows = false;
+  const RenderResult off = render(scene, o);
+  const double lit_value = 0.2 + 0.6 * std::sqrt(0.5);  // n·l = cos 45°
+  const Vec3 to_light = normalize(Vec3{1, 0, 1});
+  int shadowed = 0, lit = 0;
+  for (int y = 0; y < o.height; ++y) {
+    for (int x = 0; x < o.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * o.width + x;
+      if (on.ids[i] != 1) continue;  // the floor is primitive 0
+      const Vec3 p{(x + 0.5) * 12.0 / o.width - 6, 6 - (y + 0.5) * 12.0 / o.height, 0};
+      // Distance from the ball's centre to the ray from p towards the light.
+      const Vec3 c = Vec3{0, 0, 3} - p;
+      const double miss = length(c - dot(c, to_light) * to_light);
+      if (std::fabs(miss - 1) < 0.02) continue;  // the shadow's edge
+      const Vec3 a = pixel(on, x, y), b = pixel(off, x, y);
+      EXPECT_NEAR(b.x, lit_value, 1e-6);  // without shadows every floor point is lit
+      if (miss < 1) {
+        EXPECT_NEAR(a.x, 0.2, 1e-6) << x << "," << y;  // in shadow: ambient only
+        ++shadowed;
+      } else {
+        EXPECT_NEAR(a.x, lit_value, 1e-6) << x << "," << y;  // elsewhere exactly the unshadowed value
+        ++lit;
+      }
+    }
+  }
+  EXPECT_GT(shadowed, 100);
+  EXPECT_GT(lit, 5000);
+}
+
+TEST(Render, SameResultWithOneAndTwoThreads) {
+  const Scene scene = Scene::load_file(RAYCAST_SOURCE_DIR "/examples/ujoint.csg");
+  for (AntiAliasing aa : {AntiAliasing::kNone, AntiAliasing::kJitter, AntiAliasing::kAdaptive}) {
+    RenderOptions o;
+    o.width = 96;
+    o.height = 64;
+    o.aa = aa;
+    o.threads = 1;
+    const RenderResult one = render(scene, o);
+    o.threads = 2;
+    const RenderResult two = render(scene, o);
+    EXPECT_EQ(one.color, two.color);
+    EXPECT_EQ(one.rays, two.rays);
+  }
+}
+
+TEST(Render, AdaptiveCastsExtraRaysOnlyAtEdges) {
+  const Scene scene = Scene::from_string("sphere(1);");
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.samples = 16;
+  o.shadows = false;
+  o.aa = AntiAliasing::kNone;
+  const uint64_t base = render(scene, o).primary_rays;
+  EXPECT_EQ(base, 64u * 64u);
+  o.aa = AntiAliasing::kGrid;
+  const uint64_t grid = render(scene, o).primary_rays;
+  EXPECT_EQ(grid, 64u * 64u * 17u);  // the centre sample and a 4x4 grid
+  o.aa = AntiAliasing::kAdaptive;
+  const RenderResult adaptive = render(scene, o);
+  EXPECT_GT(adaptive.primary_rays, base);
+  EXPECT_LT(adaptive.primary_rays, grid / 4);  // only the silhouette is refined
+}
+
+TEST(Render, NoCameraNoLightsStillFramesTheModel) {
+  const Scene scene = Scene::from_string("translate([100, 50, 20]) cube([30, 10, 5]);");
+  RenderOptions o;
+  o.width = 80;
+  o.height = 60;
+  o.want_ids = true;
+  const RenderResult r = render(scene, o);
+  int hits = 0, border_hits = 0;
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      const bool hit = r.ids[static_cast<size_t>(y) * r.width + x] != 0;
+      hits += hit;
+      border_hits += hit && (x == 0 || y == 0 || x == r.width - 1 || y == r.height - 1);
+    }
+  EXPECT_GT(hits, 80 * 60 / 10);                            // the model fills a good part of the view
+  EXPECT_EQ(border_hits, 0);                                // and all of it is inside the frame
+  EXPECT_GT(pixel(r, 40, 30).x + pixel(r, 40, 30).y, 0.2);  // lit by the default rig
+}
+
+TEST(Render, DepthIsTheDistanceFromTheEye) {
+  const Scene scene = Scene::from_string("sphere(2);");
+  RenderOptions o;
+  o.width = o.height = 33;
+  Camera c;
+  c.present = true;
+  c.eye = {0, -10, 0};
+  c.center = {0, 0, 0};
+  c.fov = 30;
+  o.camera = c;
+  o.want_depth = o.want_normals = true;
+  const RenderResult r = render(scene, o);
+  EXPECT_NEAR(r.depth[16 * 33 + 16], 8, 1e-9);  // d − r
+  EXPECT_TRUE(std::isinf(r.depth[0]));
+  EXPECT_NEAR(r.normals[3 * (16 * 33 + 16) + 1], -1, 1e-9);
+}
+
+TEST(Render, RejectsImpossibleOptions) {
+  const Scene scene = Scene::from_string("sphere(1);");
+  RenderOptions o;
+  o.width = 0;
+  EXPECT_THROW(render(scene, o), Error);
+  o.width = 100000;
+  EXPECT_THROW(render(scene, o), Error);
+  o.width = 10;
+  o.samples = 0;
+  EXPECT_THROW(render(scene, o), Error);
+}
+
+}  // namespace
+}  // namespace raycast
