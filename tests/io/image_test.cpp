@@ -164,8 +164,9 @@ TEST(ImageSrgb, KnownValues) {
   EXPECT_NEAR(linear_to_srgb(0.0031308f), 0.04045f, 1e-5f);  // the two pieces meet
   EXPECT_EQ(linear_to_srgb8(0.0f), 0);
   EXPECT_EQ(linear_to_srgb8(1.0f), 255);
-  EXPECT_EQ(linear_to_srgb8(0.5f), 188);  // 0.7354 * 255 = 187.5
-  EXPECT_EQ(linear_to_srgb8(0.21404f), 128);
+  EXPECT_EQ(linear_to_srgb8(0.5f), 188);     // 0.7354 * 255 = 187.5
+  EXPECT_EQ(linear_to_srgb8(0.2140f), 127);  // 0.5 encoded is 127.5: just below
+  EXPECT_EQ(linear_to_srgb8(0.2159f), 128);
   EXPECT_EQ(linear_to_srgb8(-0.5f), 0);
   EXPECT_EQ(linear_to_srgb8(7.0f), 255);
   EXPECT_EQ(linear_to_srgb8(std::nanf("")), 0);
@@ -194,8 +195,12 @@ TEST(ImageSrgb, EveryCodeRoundTrips) {
     const float lin = srgb_to_linear(static_cast<float>(c) / 255.0f);
     EXPECT_EQ(linear_to_srgb8(lin), c);
     // Half a code either side still rounds to c.
-    if (c > 0) EXPECT_EQ(linear_to_srgb8(srgb_to_linear((c - 0.49f) / 255.0f)), c);
-    if (c < 255) EXPECT_EQ(linear_to_srgb8(srgb_to_linear((c + 0.49f) / 255.0f)), c);
+    if (c > 0) {
+      EXPECT_EQ(linear_to_srgb8(srgb_to_linear((c - 0.49f) / 255.0f)), c);
+    }
+    if (c < 255) {
+      EXPECT_EQ(linear_to_srgb8(srgb_to_linear((c + 0.49f) / 255.0f)), c);
+    }
   }
 }
 
@@ -240,7 +245,8 @@ TEST_P(ImagePngChannels, Png8RoundTripIsExact) {
   const bool alpha = channels == 2 || channels == 4, gray = channels <= 2;
   for (int p = 0; p < w * h; ++p) {
     const uint8_t* src = data.data() + p * channels;
-    for (int c = 0; c < 3; ++c) ASSERT_EQ(got[p * 4 + c], src[gray ? 0 : c]) << "pixel " << p << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(got[p * 4 + c], src[gray ? 0 : c]) << "pixel " << p << " channel " << c;
     ASSERT_EQ(got[p * 4 + 3], alpha ? src[channels - 1] : 255) << "pixel " << p;
   }
   EXPECT_EQ(dir.entries(), std::set<std::string>{"round.png"});
@@ -249,7 +255,8 @@ TEST_P(ImagePngChannels, Png8RoundTripIsExact) {
 TEST_P(ImagePngChannels, Png16RoundTripIsExact) {
   const int channels = GetParam(), w = 9, h = 7;
   std::vector<uint16_t> data(static_cast<std::size_t>(w * h * channels));
-  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<uint16_t>((i * 2731 + i * i * 17) % 65536);
+  for (std::size_t i = 0; i < data.size(); ++i)
+    data[i] = static_cast<uint16_t>((i * 2731 + i * i * 17) % 65536);
   data[0] = 0;
   data[1] = 65535;
   data[2] = 1;
@@ -269,12 +276,13 @@ TEST_P(ImagePngChannels, Png16RoundTripIsExact) {
   for (int p = 0; p < w * h; ++p) {
     const uint16_t* src = data.data() + p * channels;
     const float* px = image.pixel(p % w, p / w);
-    for (int c = 0; c < 3; ++c) ASSERT_EQ(srgb16(px[c]), src[gray ? 0 : c]) << "pixel " << p << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(srgb16(px[c]), src[gray ? 0 : c]) << "pixel " << p << " channel " << c;
     ASSERT_EQ(std::lround(px[3] * 65535.0), alpha ? src[channels - 1] : 65535) << "pixel " << p;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Channels, ImagePngChannels, ::testing::Values(1, 2, 3, 4));
+INSTANTIATE_TEST_SUITE_P(ImagePng, ImagePngChannels, ::testing::Values(1, 2, 3, 4));
 
 TEST(ImagePng, WritePngSrgbEncodesColourNotAlpha) {
   ImageF image(4, 3, 4);
@@ -304,11 +312,11 @@ TEST(ImagePng, WritePngSrgbEncodesColourNotAlpha) {
   }
   // Three channels: RGB, opaque.
   ImageF rgb(2, 2, 3);
-  rgb.data.assign(12, 0.21404f);
+  rgb.data.assign(12, 0.2159f);
   write_png_srgb(dir.file("rgb.png"), rgb);
   const std::vector<int> got_rgb = codes8(read_png(dir.file("rgb.png")));
-  EXPECT_EQ(got_rgb, (std::vector<int>{128, 128, 128, 255, 128, 128, 128, 255, 128, 128, 128, 255, 128, 128, 128,
-                                       255}));
+  EXPECT_EQ(got_rgb, (std::vector<int>{128, 128, 128, 255, 128, 128, 128, 255, 128, 128, 128, 255, 128, 128,
+                                       128, 255}));
 }
 
 TEST(ImagePng, WritesToStandardOutput) {
@@ -516,7 +524,8 @@ std::string noise_png(const TempDir& dir, const std::string& name) {
 TEST(ImageReadPng, MissingFile) {
   TempDir dir;
   const std::string err = read_error(dir.file("nope.png"));
-  EXPECT_NE(err.find(dir.file("nope.png") + ": cannot open file: No such file or directory"), std::string::npos)
+  EXPECT_NE(err.find(dir.file("nope.png") + ": cannot open file: No such file or directory"),
+            std::string::npos)
       << err;
 }
 
@@ -538,8 +547,8 @@ TEST(ImageReadPng, TruncatedAtEveryKindOfPlace) {
   const std::string full = read_bytes(path);
   ASSERT_EQ(read_error(path), "");
   // In the signature, in IHDR, in IDAT, just before IEND, inside IEND.
-  for (std::size_t keep : {std::size_t{8}, std::size_t{20}, std::size_t{40}, full.size() / 2, full.size() - 13,
-                           full.size() - 1}) {
+  for (std::size_t keep : {std::size_t{8}, std::size_t{20}, std::size_t{40}, full.size() / 2,
+                           full.size() - 13, full.size() - 1}) {
     const std::string cut = dir.file("cut.png");
     write_bytes(cut, full.substr(0, keep));
     const std::string err = read_error(cut);
@@ -707,7 +716,8 @@ TEST(ImageReadPng, IgnoresAncillaryChunksQuietly) {
   // A bad gAMA (zero) and an unknown chunk draw libpng warnings: none may reach stderr.
   std::string gama;
   put32(gama, 0);
-  const std::string extra = chunk("gAMA", gama) + chunk("teXt", "hello") + chunk("tEXt", std::string("k\0v", 3));
+  const std::string extra =
+      chunk("gAMA", gama) + chunk("teXt", "hello") + chunk("tEXt", std::string("k\0v", 3));
   EXPECT_EQ(decode8(dir, make_png(1, 1, 8, 0, false, bytes_of({0, 100}), extra)),
             (std::vector<int>{100, 100, 100, 255}));
 }

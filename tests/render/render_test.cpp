@@ -5,6 +5,8 @@
 #include <cmath>
 #include <raycast/render.hpp>
 
+#include "io/image.hpp"
+
 namespace raycast {
 namespace {
 
@@ -164,6 +166,32 @@ TEST(Render, DepthIsTheDistanceFromTheEye) {
   EXPECT_NEAR(r.depth[16 * 33 + 16], 8, 1e-9);  // d − r
   EXPECT_TRUE(std::isinf(r.depth[0]));
   EXPECT_NEAR(r.normals[3 * (16 * 33 + 16) + 1], -1, 1e-9);
+}
+
+TEST(Render, ImageTextureOnABoxFace) {
+  // A 2x2 image on the top face of a block, seen from above with only
+  // ambient light: each quadrant shows its texel's colour exactly.
+  const std::string png = ::testing::TempDir() + "quadrants.png";
+  const uint8_t texels[12] = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};  // red green / blue white
+  write_png8(png, 2, 2, 3, texels);
+  const Scene scene =
+      Scene::from_string("material(color = [1, 1, 1], ambient = 1, diffuse = 0, specular = 0, image = \"" +
+                         png + "\") translate([-1, -1, -1]) cube([2, 2, 1]);");
+  RenderOptions o;
+  o.width = o.height = 42;  // pixel centres 10 and 31 fall on the texel centres u, v = 0.25, 0.75
+  o.camera = top_down_ortho(2);
+  o.shadows = false;
+  const RenderResult r = render(scene, o);
+  // u grows with x and v with −y on the +z face; v = 0 is the image's top row.
+  const Vec3 want[4] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+  const int at[4][2] = {{10, 10}, {31, 10}, {10, 31}, {31, 31}};
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 c = pixel(r, at[k][0], at[k][1]);
+    EXPECT_NEAR(c.x, want[k].x, 1e-6) << k;
+    EXPECT_NEAR(c.y, want[k].y, 1e-6) << k;
+    EXPECT_NEAR(c.z, want[k].z, 1e-6) << k;
+  }
+  EXPECT_THROW(Scene::from_string("material(image = \"/nonexistent.png\") cube(1);", "t.csg"), Error);
 }
 
 TEST(Render, RejectsImpossibleOptions) {

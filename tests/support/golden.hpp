@@ -82,14 +82,16 @@ inline std::string save_actual(const GoldenDirs& dirs, const std::string& name, 
 }  // namespace golden_detail
 
 /// compare_with_golden() with explicit directories (for testing the comparison itself).
-inline GoldenResult compare_with_golden_in(const GoldenDirs& dirs, const std::string& name, const ImageF& actual,
-                                           int tolerance = 8, double max_bad_fraction = 0.002) {
+inline GoldenResult compare_with_golden_in(const GoldenDirs& dirs, const std::string& name,
+                                           const ImageF& actual, int tolerance = 8,
+                                           double max_bad_fraction = 0.002) {
   namespace fs = std::filesystem;
   using golden_detail::save_actual;
   const fs::path golden_path = dirs.golden / (name + ".png");
   const std::string label = "golden '" + name + "'";
   if (actual.channels != 3 && actual.channels != 4) {
-    return {false, label + ": the actual image must have 3 or 4 channels, not " + std::to_string(actual.channels)};
+    return {false,
+            label + ": the actual image must have 3 or 4 channels, not " + std::to_string(actual.channels)};
   }
   if (actual.width <= 0 || actual.height <= 0 ||
       actual.data.size() != static_cast<std::size_t>(actual.width) * static_cast<std::size_t>(actual.height) *
@@ -157,14 +159,15 @@ inline GoldenResult compare_with_golden_in(const GoldenDirs& dirs, const std::st
   });
   const auto width = static_cast<std::size_t>(actual.width);
   char percent[32];
-  std::snprintf(percent, sizeof percent, "%.3g%%", 100.0 * static_cast<double>(bad) / static_cast<double>(pixels));
-  return {false, label + ": " + std::to_string(bad) + " of " + std::to_string(pixels) + " pixels (" + percent +
-                     ") differ by more than " + std::to_string(tolerance) + " (at most " +
+  std::snprintf(percent, sizeof percent, "%.3g%%",
+                100.0 * static_cast<double>(bad) / static_cast<double>(pixels));
+  return {false, label + ": " + std::to_string(bad) + " of " + std::to_string(pixels) + " pixels (" +
+                     percent + ") differ by more than " + std::to_string(tolerance) + " (at most " +
                      std::to_string(static_cast<long long>(std::floor(allowed + 1e-9))) +
                      " may); largest difference " + std::to_string(largest) + ", first at (" +
                      std::to_string(first_bad % width) + ", " + std::to_string(first_bad / width) +
-                     "). golden: " + golden_path.string() + "; " + save_actual(dirs, name, actual, &actual_path) +
-                     "; " +
+                     "). golden: " + golden_path.string() + "; " +
+                     save_actual(dirs, name, actual, &actual_path) + "; " +
                      (diff_err.empty() ? "diff image: " + diff_path.string()
                                        : "(could not save the diff image: " + diff_err + ")") +
                      ". If the change is intended, rerun with RAYCAST_UPDATE_GOLDEN=1."};
