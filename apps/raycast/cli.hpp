@@ -23,5 +23,6 @@ Scene load_scene(const std::string& path);
 void add_query_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
+void add_mass_command(CLI::App& app);
 
 }  // namespace raycast::cli

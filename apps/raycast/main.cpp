@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   cli::add_query_command(app);
   cli::add_info_command(app);
   cli::add_render_command(app);
+  cli::add_mass_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

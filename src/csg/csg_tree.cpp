@@ -11,7 +11,8 @@ SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
   return tol;
 }
 
-void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_only) {
+void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_only,
+                            const std::vector<uint8_t>* enabled) {
   const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   const RaySlabs slabs(ray.origin, ray.dir);
   frames_.clear();
@@ -33,8 +34,9 @@ void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_onl
       if (!clip_to_box(node.box, slabs, t0, t1) || node.kind == CsgKind::kEmpty) {
         finished = true;
       } else if (node.kind == CsgKind::kPrimitive) {
-        intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.meshes, ray.origin, ray.dir,
-                            t0, t1, tol, acc);
+        if (!enabled || (*enabled)[node.primitive])
+          intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.meshes, ray.origin,
+                              ray.dir, t0, t1, tol, acc);
         finished = true;
       } else {
         // Children see the range clipped to this node's box: clipping
@@ -84,12 +86,18 @@ void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_onl
 }
 
 void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, SpanList& out) {
-  evaluate(tree, ray, false);
+  evaluate(tree, ray, false, nullptr);
+  out.swap(lists_[0]);
+}
+
+void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::vector<uint8_t>& enabled,
+                             SpanList& out) {
+  evaluate(tree, ray, false, &enabled);
   out.swap(lists_[0]);
 }
 
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
-  evaluate(tree, ray, true);
+  evaluate(tree, ray, true, nullptr);
   const SpanList& result = lists_[0];
   if (result.empty()) return false;
   hit = result.front();

@@ -41,6 +41,9 @@ class CsgEvaluator {
  public:
   /// Every span of the ray inside the solid, t within [ray.t_min, ray.t_max].
   void all_spans(const CsgTree& tree, const RayD& ray, SpanList& out);
+  /// The same with only the primitives p where enabled[p] != 0 (the others
+  /// count as empty): the solid of one region of an assembly.
+  void all_spans(const CsgTree& tree, const RayD& ray, const std::vector<uint8_t>& enabled, SpanList& out);
   /// The first span's entry only. Returns false on a miss. hit.t_in may equal
   /// ray.t_min with hit.in = kNone when the ray starts inside the solid;
   /// hit.t_out is not meaningful.
@@ -54,7 +57,7 @@ class CsgEvaluator {
     double t0, t1;
     bool first_only;
   };
-  void evaluate(const CsgTree& tree, const RayD& ray, bool first_only);
+  void evaluate(const CsgTree& tree, const RayD& ray, bool first_only, const std::vector<uint8_t>* enabled);
 
   std::vector<Frame> frames_;
   std::vector<SpanList> lists_;

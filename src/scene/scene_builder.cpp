@@ -231,7 +231,11 @@ class SceneBuilder {
     if (p.state.region < 0 && !setting && !is_disabled(n) &&
         (region_level_parent_ < 0 || n.parent == region_level_parent_)) {
       state.region = static_cast<int>(out_.regions.size());
-      out_.regions.push_back(fmt::format("{}@{}", n.name, n.loc.line));
+      // A named material names its region ("steel"); otherwise node@line.
+      const scad::Argument* named = n.name == "material" ? n.find_arg("name") : nullptr;
+      out_.regions.push_back(named && named->value.kind == Value::Kind::String && !named->value.string.empty()
+                                 ? named->value.string
+                                 : fmt::format("{}@{}", n.name, n.loc.line));
     }
     if (is_disabled(n)) {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});

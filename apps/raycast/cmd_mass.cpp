@@ -1,0 +1,103 @@
+// raycast mass: volume, mass, centre of mass and inertia (like BRL-CAD's gqa).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <raycast/mass.hpp>
+
+#include "cli.hpp"
+
+namespace raycast::cli {
+
+namespace {
+
+struct MassCliOptions {
+  std::string scene;
+  int resolution = 0;
+  double tolerance = 0;
+  int threads = 0;
+  bool json = false, quiet = false;
+};
+
+nlohmann::json matrix_json(const Matrix3& m) {
+  return {{m[0][0], m[0][1], m[0][2]}, {m[1][0], m[1][1], m[1][2]}, {m[2][0], m[2][1], m[2][2]}};
+}
+
+void run_mass(const MassCliOptions& opt) {
+  if (opt.resolution != 0 && opt.tolerance != 0)
+    throw UsageError("give --resolution or --tolerance, not both");
+  if (opt.resolution < 0 || opt.resolution > 100000) throw UsageError("--resolution: expected 1 to 100000");
+  if (opt.tolerance != 0 && !(opt.tolerance >= 1e-12 && opt.tolerance < 1))
+    throw UsageError("--tolerance: expected a relative error between 1e-12 and 1");
+  if (opt.threads < 0) throw UsageError("--threads: expected a positive count");
+  MassOptions mo;
+  mo.resolution = opt.resolution;
+  if (opt.tolerance != 0) mo.tolerance = opt.tolerance;
+  mo.threads = opt.threads;
+  const bool bar = !opt.quiet && !opt.json && isatty(2);
+  if (bar) mo.progress = [](double f) { fmt::print(stderr, "\rweighing... {:3.0f}%", f * 100); };
+  const Scene scene = load_scene(opt.scene);
+  const MassProperties m = mass_properties(scene, mo);
+  if (bar) fmt::print(stderr, "\r{:<20}\r", "");
+  if (opt.json) {
+    nlohmann::json j;
+    j["volume"] = {{"value", m.volume.value}, {"error", m.volume.error}};
+    j["mass"] = {{"value", m.mass.value}, {"error", m.mass.error}};
+    j["centroid"] = {{"value", {m.centroid[0].value, m.centroid[1].value, m.centroid[2].value}},
+                     {"error", {m.centroid[0].error, m.centroid[1].error, m.centroid[2].error}}};
+    j["inertia_centroid"] = {{"value", matrix_json(m.inertia_centroid)}};
+    j["inertia_origin"] = {{"value", matrix_json(m.inertia_origin)}};
+    nlohmann::json axes = nlohmann::json::array();
+    for (const Vec3& a : m.principal_axes) axes.push_back({a.x, a.y, a.z});
+    j["principal"] = {{"moments", m.principal_moments}, {"axes", axes}};
+    j["regions"] = nlohmann::json::array();
+    for (const RegionMass& r : m.regions)
+      j["regions"].push_back({{"name", r.name}, {"volume", r.volume.value}, {"mass", r.mass.value}});
+    j["overlaps"] = nlohmann::json::array();
+    for (const Overlap& o : m.overlaps)
+      j["overlaps"].push_back({{"a", o.a}, {"b", o.b}, {"volume", o.volume}});
+    j["rays"] = m.rays;
+    j["seconds"] = m.seconds;
+    fmt::print("{}\n", j.dump(2));
+    return;
+  }
+  auto est = [](const Estimate& e) { return fmt::format("{:.10g} ± {:.2g}", e.value, e.error); };
+  fmt::print("volume    {}\n", est(m.volume));
+  fmt::print("mass      {}\n", est(m.mass));
+  fmt::print("centroid  [{}, {}, {}]\n", est(m.centroid[0]), est(m.centroid[1]), est(m.centroid[2]));
+  auto mat = [](const char* title, const Matrix3& t) {
+    fmt::print("{}\n", title);
+    for (const auto& row : t) fmt::print("  [{:14.8g} {:14.8g} {:14.8g}]\n", row[0], row[1], row[2]);
+  };
+  mat("inertia about the centroid", m.inertia_centroid);
+  mat("inertia about the origin", m.inertia_origin);
+  fmt::print("principal moments and axes\n");
+  for (int i = 0; i < 3; ++i)
+    fmt::print("  {:14.8g}  ({:.6f}, {:.6f}, {:.6f})\n", m.principal_moments[i], m.principal_axes[i].x,
+               m.principal_axes[i].y, m.principal_axes[i].z);
+  if (m.regions.size() > 1) {
+    fmt::print("regions\n");
+    for (const RegionMass& r : m.regions)
+      fmt::print("  {:<24} volume {:.10g}  mass {:.10g}\n", r.name, r.volume.value, r.mass.value);
+  }
+  for (const Overlap& o : m.overlaps)
+    fmt::print("overlap   {} and {}: volume {:.6g} (counted in both regions' mass)\n", o.a, o.b, o.volume);
+  fmt::print("{} rays in {:.3f} s\n", m.rays, m.seconds);
+}
+
+}  // namespace
+
+void add_mass_command(CLI::App& app) {
+  auto opt = std::make_shared<MassCliOptions>();
+  CLI::App* cmd = app.add_subcommand("mass", "Volume, mass, centre of mass and inertia by parallel rays");
+  cmd->add_option("scene", opt->scene, "Scene file (- for standard input)")->required();
+  cmd->add_option("--resolution", opt->resolution, "A fixed N x N grid of 15x15-point cells");
+  cmd->add_option("--tolerance", opt->tolerance,
+                  "Refine until every figure's relative error is below this (default 1e-6)");
+  cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
+  cmd->add_flag("--json", opt->json, "Print JSON");
+  cmd->add_flag("--quiet", opt->quiet, "No progress indicator");
+  cmd->callback([opt] { run_mass(*opt); });
+}
+
+}  // namespace raycast::cli

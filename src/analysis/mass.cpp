@@ -1,0 +1,617 @@
+// Mass properties by ray casting (Roth 1982, section "Mass properties"):
+// along each ray parallel to z the moments of a span have closed forms, so
+// the only error is the 2-D quadrature over the (x, y) screen. That is done
+// with adaptive Gauss–Kronrod (7–15) rules — globally adaptive, always
+// splitting the interval with the largest estimated error, as QUADPACK's
+// QAG does (Piessens et al. 1983) — nested: an integral over x for each y,
+// integrated over y. The rule's |K15 − G7| difference is the error estimate.
+#include "raycast/mass.hpp"
+
+#include <fmt/format.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+
+#include "scene/scene_impl.hpp"
+
+namespace raycast {
+
+namespace {
+
+// Gauss–Kronrod 15-point nodes and weights on [-1, 1], and the embedded
+// 7-point Gauss weights (for nodes 1, 3, 5, 7), as tabulated in QUADPACK.
+constexpr double kXgk[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+                            0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+                            0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+                            0.207784955007898467600689403773245, 0.000000000000000000000000000000000};
+constexpr double kWgk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+                            0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+                            0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+                            0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
+constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+                           0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+
+// The 15 abscissae of the rule on [a, b], in a fixed order.
+void gk_nodes(double a, double b, double x[15]) {
+  const double c = 0.5 * (a + b), h = 0.5 * (b - a);
+  for (int j = 0; j < 7; ++j) {
+    x[2 * j] = c - h * kXgk[j];
+    x[2 * j + 1] = c + h * kXgk[j];
+  }
+  x[14] = c;
+}
+
+// Combines the 15 sample vectors f[node * k ... ] into the Kronrod value and
+// the |Kronrod − Gauss| error estimate per component; `inner` holds each
+// sample's own error (a nested integral's), integrated with the same rule.
+void gk_combine(double a, double b, int k, const double* f, const double* inner, double* value,
+                double* error) {
+  const double h = 0.5 * (b - a);
+  for (int c = 0; c < k; ++c) {
+    double kr = kWgk[7] * f[14 * k + c], g = kWg[3] * f[14 * k + c], in = kWgk[7] * inner[14 * k + c];
+    for (int j = 0; j < 7; ++j) {
+      const double pair = f[(2 * j) * k + c] + f[(2 * j + 1) * k + c];
+      kr += kWgk[j] * pair;
+      in += kWgk[j] * (inner[(2 * j) * k + c] + inner[(2 * j + 1) * k + c]);
+      if (j % 2 == 1) g += kWg[j / 2] * pair;
+    }
+    value[c] = kr * h;
+    error[c] = std::fabs((kr - g) * h) + std::fabs(in * h);
+  }
+}
+
+// Globally adaptive integration of a vector function over [a, b]: starts from
+// `pieces` equal intervals (so that no part of the solid falls between the
+// first samples), then keeps bisecting the interval whose error is largest
+// against its component's allowance until the totals are within it.
+class AdaptiveIntegral {
+ public:
+  // sample(xs, n, values, errors): fills n sample vectors (k values each).
+  using Sampler = std::function<void(const double* xs, int n, double* values, double* errors)>;
+
+  AdaptiveIntegral(int k, const double* allowance, int max_intervals)
+      : k_(k), allowance_(allowance, allowance + k), max_intervals_(max_intervals) {}
+
+  void run(double a, double b, int pieces, const Sampler& sample, double* value, double* error) {
+    intervals_.clear();
+    store_.clear();
+    const double step = (b - a) / pieces;
+    // First pass: all pieces at once (the sampler may run them in parallel).
+    std::vector<double> xs(static_cast<size_t>(pieces) * 15);
+    for (int p = 0; p < pieces; ++p)
+      gk_nodes(a + p * step, p + 1 == pieces ? b : a + (p + 1) * step, &xs[15 * p]);
+    evaluate(
+        xs, pieces,
+        [&](int p) {
+          return std::pair{a + p * step, p + 1 == pieces ? b : a + (p + 1) * step};
+        },
+        sample);
+    std::vector<double> total(k_), total_err(k_);
+    auto sum = [&] {
+      std::fill(total.begin(), total.end(), 0.0);
+      std::fill(total_err.begin(), total_err.end(), 0.0);
+      for (const Interval& iv : intervals_)
+        for (int c = 0; c < k_; ++c) {
+          total[c] += store_[iv.offset + c];
+          total_err[c] += store_[iv.offset + k_ + c];
+        }
+    };
+    sum();
+    while (static_cast<int>(intervals_.size()) < max_intervals_) {
+      bool done = true;
+      for (int c = 0; c < k_; ++c) done &= total_err[c] <= allowance_[c];
+      if (done) break;
+      // Split the worst interval (and, for parallelism, the next few worst).
+      std::make_heap(intervals_.begin(), intervals_.end());
+      const int batch = std::min<int>(8, static_cast<int>(intervals_.size()));
+      std::vector<Interval> split;
+      for (int i = 0; i < batch; ++i) {
+        std::pop_heap(intervals_.begin(), intervals_.end() - i);
+        split.push_back(intervals_[intervals_.size() - 1 - i]);
+      }
+      intervals_.resize(intervals_.size() - batch);
+      xs.assign(split.size() * 30, 0);
+      for (size_t i = 0; i < split.size(); ++i) {
+        const double mid = 0.5 * (split[i].a + split[i].b);
+        gk_nodes(split[i].a, mid, &xs[30 * i]);
+        gk_nodes(mid, split[i].b, &xs[30 * i + 15]);
+      }
+      evaluate(
+          xs, static_cast<int>(2 * split.size()),
+          [&](int p) {
+            const Interval& s = split[static_cast<size_t>(p / 2)];
+            const double mid = 0.5 * (s.a + s.b);
+            return p % 2 == 0 ? std::pair{s.a, mid} : std::pair{mid, s.b};
+          },
+          sample);
+      sum();
+    }
+    std::copy(total.begin(), total.end(), value);
+    std::copy(total_err.begin(), total_err.end(), error);
+  }
+
+  int intervals() const { return static_cast<int>(intervals_.size()); }
+
+ private:
+  struct Interval {
+    double a, b;
+    size_t offset;  // value then error vectors in store_
+    double priority;
+    bool operator<(const Interval& o) const { return priority < o.priority; }
+  };
+
+  template <class Bounds>
+  void evaluate(const std::vector<double>& xs, int count, Bounds&& bounds, const Sampler& sample) {
+    const size_t n = static_cast<size_t>(count) * 15;
+    values_.resize(n * k_);
+    errors_.resize(n * k_);
+    sample(xs.data(), static_cast<int>(n), values_.data(), errors_.data());
+    for (int p = 0; p < count; ++p) {
+      const auto [a, b] = bounds(p);
+      Interval iv{a, b, store_.size(), 0};
+      store_.resize(store_.size() + 2 * k_);
+      gk_combine(a, b, k_, &values_[static_cast<size_t>(p) * 15 * k_],
+                 &errors_[static_cast<size_t>(p) * 15 * k_], &store_[iv.offset], &store_[iv.offset + k_]);
+      for (int c = 0; c < k_; ++c)
+        if (allowance_[c] > 0)
+          iv.priority = std::max(iv.priority, store_[iv.offset + k_ + c] / allowance_[c]);
+      intervals_.push_back(iv);
+    }
+  }
+
+  int k_;
+  std::vector<double> allowance_;
+  int max_intervals_;
+  std::vector<Interval> intervals_;
+  std::vector<double> store_, values_, errors_;
+};
+
+// Components of the integrand, all relative to the bounds' centre for
+// precision: volume, mass, ∫ρx, ∫ρy, ∫ρz, ∫ρx², ∫ρy², ∫ρz², ∫ρxy, ∫ρxz, ∫ρyz;
+// then a volume and a mass per region, then an overlap volume per pair.
+constexpr int kMain = 11;
+
+struct Layout {
+  int regions = 0;
+  std::vector<std::pair<int, int>> pairs;  // region pairs whose boxes overlap
+  int size() const { return kMain + 2 * regions + static_cast<int>(pairs.size()); }
+};
+
+// Per-thread state for casting the rays of one line of samples.
+struct Caster {
+  CsgEvaluator eval;
+  SpanList spans;
+  std::vector<SpanList> region_spans;
+  SpanList overlap;
+  uint64_t rays = 0;
+};
+
+class MassIntegrator {
+ public:
+  MassIntegrator(const Scene::Impl& s, const MassOptions& o) : s_(s), options_(o) {
+    if (s.bounds.empty || s.tree.nodes.empty()) throw Error("the scene has no solid to weigh");
+    if (!s.bounds.bounded)
+      throw Error(
+          "the solid is unbounded (a half-space reaches infinity): mass properties need a bounded solid");
+    if (s.stats.open_edges > 0)
+      throw Error(
+          fmt::format("a polyhedron is not closed ({} open edges): its inside is undefined, so it cannot be "
+                      "weighed",
+                      s.stats.open_edges));
+    box_ = Box{s.bounds.lo, s.bounds.hi};
+    center_ = box_.center();
+    size_ = std::max({box_.size().x, box_.size().y, box_.size().z});
+    // Regions: masks over the primitives, and the pairs that may overlap.
+    const int regions = static_cast<int>(s.regions.size());
+    if (regions > 1 && regions <= 64) {
+      layout_.regions = regions;
+      masks_.assign(regions, std::vector<uint8_t>(s.tree.primitives.size(), 0));
+      std::vector<Box> rbox(regions);
+      for (size_t p = 0; p < s.tree.primitives.size(); ++p) {
+        const int r = s.primitive_info[p].region;
+        masks_[r][p] = 1;
+        rbox[r].extend(s.tree.primitives[p].world_box);
+      }
+      for (int a = 0; a < regions; ++a)
+        for (int b = a + 1; b < regions; ++b)
+          if (!intersect(rbox[a], rbox[b]).empty()) layout_.pairs.push_back({a, b});
+    }
+    // The first samples must not step over a primitive: no wider than half
+    // the narrowest primitive along each axis.
+    double min_x = box_.size().x, min_y = box_.size().y;
+    for (const Primitive& p : s.tree.primitives) {
+      if (!p.world_box.bounded()) continue;
+      min_x = std::min(min_x, p.world_box.size().x);
+      min_y = std::min(min_y, p.world_box.size().y);
+    }
+    pieces_x_ = std::clamp(static_cast<int>(std::ceil(2 * box_.size().x / std::max(min_x, 1e-300))), 4, 512);
+    pieces_y_ = std::clamp(static_cast<int>(std::ceil(2 * box_.size().y / std::max(min_y, 1e-300))), 8, 512);
+  }
+
+  MassProperties run() {
+    const auto start = std::chrono::steady_clock::now();
+    const int threads = options_.threads > 0 ? options_.threads : tbb::info::default_concurrency();
+    tbb::task_arena arena(threads);
+    const int k = layout_.size();
+    std::vector<double> value(k), error(k);
+    arena.execute([&] {
+      if (options_.resolution > 0) {
+        fixed_grid(options_.resolution, value.data(), error.data());
+      } else {
+        // Scales from a coarse pass, then the adaptive integral to tolerance.
+        std::vector<double> allowance(k, 0.0);
+        coarse_scales(allowance.data());
+        outer(allowance.data(), value.data(), error.data());
+      }
+    });
+    MassProperties r = assemble(value, error);
+    for (const Caster& c : casters_) r.rays += c.rays;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
+
+ private:
+  // The integrand at (x, y): moments of everything inside along the ray.
+  void cast(Caster& c, double x, double y, double* v) {
+    const int k = layout_.size();
+    std::fill(v, v + k, 0.0);
+    const double z_start = box_.lo.z - 0.01 * (box_.size().z + size_);
+    const RayD ray{{x, y, z_start}, {0, 0, 1}, 0, kInf};
+    const double dx = x - center_.x, dy = y - center_.y, z_base = z_start - center_.z;
+    ++c.rays;
+    c.eval.all_spans(s_.tree, ray, c.spans);
+    for (const Span& span : c.spans) {
+      const double z0 = z_base + span.t_in, z1 = z_base + span.t_out, len = z1 - z0;
+      const SurfaceRef& ref = span.in.is_surface() ? span.in : span.out;
+      const double rho =
+          ref.is_surface() ? s_.materials[s_.tree.primitives[ref.primitive].material].density : 1;
+      const double m = rho * len;
+      const double z1m = 0.5 * (z0 + z1) * m;                    // ∫ρz: len·(z0 + z1)/2
+      const double z2m = (z1 * z1 + z1 * z0 + z0 * z0) / 3 * m;  // ∫ρz²: no cancellation
+      v[0] += len;
+      v[1] += m;
+      v[2] += dx * m;
+      v[3] += dy * m;
+      v[4] += z1m;
+      v[5] += dx * dx * m;
+      v[6] += dy * dy * m;
+      v[7] += z2m;
+      v[8] += dx * dy * m;
+      v[9] += dx * z1m;
+      v[10] += dy * z1m;
+    }
+    if (layout_.regions == 0) return;
+    c.region_spans.resize(layout_.regions);
+    const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
+    for (int r = 0; r < layout_.regions; ++r) {
+      ++c.rays;
+      c.eval.all_spans(s_.tree, ray, masks_[r], c.region_spans[r]);
+      for (const Span& span : c.region_spans[r]) {
+        const SurfaceRef& ref = span.in.is_surface() ? span.in : span.out;
+        const double rho =
+            ref.is_surface() ? s_.materials[s_.tree.primitives[ref.primitive].material].density : 1;
+        v[kMain + 2 * r] += span.t_out - span.t_in;
+        v[kMain + 2 * r + 1] += rho * (span.t_out - span.t_in);
+      }
+    }
+    for (size_t p = 0; p < layout_.pairs.size(); ++p) {
+      const auto [a, b] = layout_.pairs[p];
+      if (c.region_spans[a].empty() || c.region_spans[b].empty()) continue;
+      combine(SetOp::kIntersection, c.region_spans[a], c.region_spans[b], tol, c.overlap);
+      for (const Span& span : c.overlap) v[kMain + 2 * layout_.regions + p] += span.t_out - span.t_in;
+    }
+  }
+
+  // What a ray sees, as a number: its spans' surfaces. Where it changes
+  // between two samples, an edge of the solid's silhouette lies between them
+  // and the integrand jumps or kinks there.
+  uint64_t signature(Caster& c, double x, double y) {
+    const double z_start = box_.lo.z - 0.01 * (box_.size().z + size_);
+    ++c.rays;
+    c.eval.all_spans(s_.tree, RayD{{x, y, z_start}, {0, 0, 1}, 0, kInf}, c.spans);
+    uint64_t h = 1469598103934665603ull ^ c.spans.size();
+    for (const Span& span : c.spans)
+      for (const SurfaceRef& r : {span.in, span.out})
+        h = (h ^ (uint64_t{r.primitive} << 32 | r.face)) * 1099511628211ull;
+    return h;
+  }
+
+  // Roth's binary search for the edge: narrows [lo, hi] (whose ends see
+  // different things) down to `eps`, following every change on the way.
+  template <class Sig>
+  static void find_edges(double lo, uint64_t s_lo, double hi, uint64_t s_hi, double eps, Sig&& sig,
+                         std::vector<double>& edges, int depth = 0) {
+    if (hi - lo <= eps || depth > 60) {
+      edges.push_back(0.5 * (lo + hi));
+      return;
+    }
+    const double mid = 0.5 * (lo + hi);
+    const uint64_t s_mid = sig(mid);
+    if (s_mid != s_lo) find_edges(lo, s_lo, mid, s_mid, eps, sig, edges, depth + 1);
+    if (s_mid != s_hi) find_edges(mid, s_mid, hi, s_hi, eps, sig, edges, depth + 1);
+  }
+
+  // Breakpoints of [a, b]: its ends and every edge found between `samples`
+  // equally spaced samples; pieces between them are smooth for quadrature.
+  template <class Sig>
+  std::vector<double> breakpoints(double a, double b, int samples, Sig&& sig) {
+    std::vector<double> xs(samples + 1);
+    std::vector<uint64_t> ss(samples + 1);
+    for (int i = 0; i <= samples; ++i) {
+      xs[i] = a + (b - a) * i / samples;
+      ss[i] = sig(xs[i]);
+    }
+    std::vector<double> cuts{a};
+    const double eps = 1e-12 * (b - a);
+    for (int i = 0; i < samples; ++i)
+      if (ss[i] != ss[i + 1]) find_edges(xs[i], ss[i], xs[i + 1], ss[i + 1], eps, sig, cuts);
+    cuts.push_back(b);
+    std::sort(cuts.begin(), cuts.end());
+    return cuts;
+  }
+
+  // Integrates `sample` over [a, b] piece by piece between the breakpoints.
+  void integrate_pieces(const std::vector<double>& cuts, int pieces, const double* allowance,
+                        const AdaptiveIntegral::Sampler& sample, double* value, double* error) {
+    const int k = layout_.size();
+    std::fill(value, value + k, 0.0);
+    std::fill(error, error + k, 0.0);
+    std::vector<double> v(k), e(k), share(k);
+    const double total = cuts.back() - cuts.front();
+    for (size_t p = 0; p + 1 < cuts.size(); ++p) {
+      const double len = cuts[p + 1] - cuts[p];
+      if (!(len > 0)) continue;
+      // Each piece may use its length's share of the allowance.
+      for (int c = 0; c < k; ++c) share[c] = allowance[c] * len / total;
+      AdaptiveIntegral integral(k, share.data(), 2000);
+      integral.run(cuts[p], cuts[p + 1], std::max(1, static_cast<int>(std::ceil(pieces * len / total))),
+                   sample, v.data(), e.data());
+      for (int c = 0; c < k; ++c) {
+        value[c] += v[c];
+        error[c] += e[c];
+      }
+    }
+  }
+
+  // The integral over x of the integrand at one y, adaptive to `allowance`
+  // (per unit of y, so that the outer integral's share adds up).
+  void inner(Caster& c, double y, const double* allowance, double* value, double* error) {
+    const int k = layout_.size();
+    std::vector<double> scaled(k);
+    for (int q = 0; q < k; ++q) scaled[q] = allowance[q];
+    const std::vector<double> cuts =
+        breakpoints(box_.lo.x, box_.hi.x, 4 * pieces_x_, [&](double x) { return signature(c, x, y); });
+    integrate_pieces(
+        cuts, pieces_x_, scaled.data(),
+        [&](const double* xs, int n, double* values, double* errors) {
+          for (int i = 0; i < n; ++i) {
+            cast(c, xs[i], y, values + static_cast<size_t>(i) * k);
+            std::fill(errors + static_cast<size_t>(i) * k, errors + static_cast<size_t>(i + 1) * k, 0.0);
+          }
+        },
+        value, error);
+  }
+
+  // A row's signature: what the rays of the first samples of that row see.
+  uint64_t row_signature(Caster& c, double y) {
+    uint64_t h = 1469598103934665603ull;
+    for (int i = 0; i <= 4 * pieces_x_; ++i)
+      h = (h ^ signature(c, box_.lo.x + box_.size().x * i / (4 * pieces_x_), y)) * 1099511628211ull;
+    return h;
+  }
+
+  void outer(const double* allowance, double* value, double* error) {
+    const int k = layout_.size();
+    // The inner integrals get a tenth of the allowance, spread over y.
+    std::vector<double> inner_allowance(k);
+    for (int c = 0; c < k; ++c) inner_allowance[c] = 0.1 * allowance[c] / box_.size().y;
+    // Edges across rows (faces parallel to x) break the outer integrand too.
+    const std::vector<double> cuts = breakpoints(
+        box_.lo.y, box_.hi.y, 4 * pieces_y_, [&](double y) { return row_signature(casters_.local(), y); });
+    integrate_pieces(
+        cuts, pieces_y_, allowance,
+        [&](const double* ys, int n, double* values, double* errors) {
+          tbb::parallel_for(0, n, [&](int i) {
+            inner(casters_.local(), ys[i], inner_allowance.data(), values + static_cast<size_t>(i) * k,
+                  errors + static_cast<size_t>(i) * k);
+          });
+          report(n);
+        },
+        value, error);
+  }
+
+  // A first look at the sizes of things: one Gauss–Kronrod cell per initial
+  // piece, no refinement. The allowance of each figure is tolerance × scale.
+  void coarse_scales(double* allowance) {
+    const int k = layout_.size();
+    std::vector<double> v(k), e(k);
+    fixed_grid(std::max(pieces_x_, pieces_y_) / 2 + 1, v.data(), e.data());
+    const double vol = std::max(std::fabs(v[0]), 1e-300), mass = std::max(std::fabs(v[1]), 1e-300);
+    const double tol = options_.tolerance;
+    allowance[0] = tol * vol;
+    allowance[1] = tol * mass;
+    for (int c = 2; c <= 4; ++c) allowance[c] = tol * mass * size_;
+    for (int c = 5; c <= 10; ++c) allowance[c] = tol * mass * size_ * size_;
+    // Regions and overlaps: each to the tolerance of the whole.
+    for (int c = kMain; c < k; ++c)
+      allowance[c] = tol * ((c - kMain) % 2 == 1 && c < kMain + 2 * layout_.regions ? mass : vol);
+  }
+
+  // N x N cells, each with the 15 x 15 tensor Gauss–Kronrod rule; the error
+  // is the tensor rule's |K − G| in each direction.
+  void fixed_grid(int n, double* value, double* error) {
+    const int k = layout_.size();
+    std::fill(value, value + k, 0.0);
+    std::fill(error, error + k, 0.0);
+    const double hx = box_.size().x / n, hy = box_.size().y / n;
+    std::vector<double> rows(static_cast<size_t>(n) * 15 * 2 * k);
+    // For each row of cells and each of its 15 y nodes: the x integral over
+    // the whole row (cells side by side), with its error.
+    tbb::parallel_for(0, n * 15, [&](int job) {
+      const int row = job / 15, node = job % 15;
+      double ys[15];
+      gk_nodes(box_.lo.y + row * hy, box_.lo.y + (row + 1) * hy, ys);
+      Caster& c = casters_.local();
+      std::vector<double> f(15 * k), zero(15 * k, 0.0), cv(k), ce(k);
+      double* out_v = &rows[(static_cast<size_t>(job) * 2) * k];
+      double* out_e = out_v + k;
+      std::fill(out_v, out_v + 2 * k, 0.0);
+      for (int col = 0; col < n; ++col) {
+        double xs[15];
+        const double x0 = box_.lo.x + col * hx;
+        gk_nodes(x0, x0 + hx, xs);
+        for (int i = 0; i < 15; ++i) cast(c, xs[i], ys[node], &f[static_cast<size_t>(i) * k]);
+        gk_combine(x0, x0 + hx, k, f.data(), zero.data(), cv.data(), ce.data());
+        for (int q = 0; q < k; ++q) {
+          out_v[q] += cv[q];
+          out_e[q] += ce[q];
+        }
+      }
+    });
+    std::vector<double> f(15 * k), fe(15 * k), cv(k), ce(k);
+    for (int row = 0; row < n; ++row) {
+      for (int node = 0; node < 15; ++node) {
+        const double* src = &rows[(static_cast<size_t>(row * 15 + node) * 2) * k];
+        std::copy(src, src + k, &f[static_cast<size_t>(node) * k]);
+        std::copy(src + k, src + 2 * k, &fe[static_cast<size_t>(node) * k]);
+      }
+      gk_combine(box_.lo.y + row * hy, box_.lo.y + (row + 1) * hy, k, f.data(), fe.data(), cv.data(),
+                 ce.data());
+      for (int q = 0; q < k; ++q) {
+        value[q] += cv[q];
+        error[q] += ce[q];
+      }
+    }
+  }
+
+  void report(int n) {
+    if (!options_.progress) return;
+    done_ += n;
+    std::unique_lock lock(progress_mutex_, std::try_to_lock);
+    // The total is not known in advance: show progress towards a typical count.
+    if (lock.owns_lock()) options_.progress(std::min(0.99, done_ / (done_ + 2000.0)));
+  }
+
+  MassProperties assemble(const std::vector<double>& v, const std::vector<double>& e) const;
+
+  const Scene::Impl& s_;
+  const MassOptions& options_;
+  Box box_;
+  Vec3 center_;
+  double size_ = 0;
+  Layout layout_;
+  std::vector<std::vector<uint8_t>> masks_;
+  int pieces_x_ = 4, pieces_y_ = 8;
+  tbb::enumerable_thread_specific<Caster> casters_;
+  std::atomic<int> done_{0};
+  std::mutex progress_mutex_;
+};
+
+// Eigen-decomposition of a symmetric 3x3 matrix by cyclic Jacobi rotations
+// (Golub & Van Loan, Matrix Computations, 8.4): eigenvalues ascending, the
+// eigenvectors as unit columns.
+void symmetric_eigen(Matrix3 a, std::array<double, 3>& values, std::array<Vec3, 3>& vectors) {
+  Matrix3 v{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
+    if (off <= 1e-30 * diag || off == 0) break;
+    for (int p = 0; p < 2; ++p) {
+      for (int q = p + 1; q < 3; ++q) {
+        if (a[p][q] == 0) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+        const double t = (theta >= 0 ? 1 : -1) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int r = 0; r < 3; ++r) {  // A ← A·J
+          const double arp = a[r][p], arq = a[r][q];
+          a[r][p] = c * arp - s * arq;
+          a[r][q] = s * arp + c * arq;
+        }
+        for (int r = 0; r < 3; ++r) {  // A ← Jᵀ·A
+          const double apr = a[p][r], aqr = a[q][r];
+          a[p][r] = c * apr - s * aqr;
+          a[q][r] = s * apr + c * aqr;
+        }
+        for (int r = 0; r < 3; ++r) {
+          const double vrp = v[r][p], vrq = v[r][q];
+          v[r][p] = c * vrp - s * vrq;
+          v[r][q] = s * vrp + c * vrq;
+        }
+      }
+    }
+  }
+  std::array<int, 3> order{0, 1, 2};
+  std::sort(order.begin(), order.end(), [&](int i, int j) { return a[i][i] < a[j][j]; });
+  for (int i = 0; i < 3; ++i) {
+    values[i] = a[order[i]][order[i]];
+    vectors[i] = normalize(Vec3{v[0][order[i]], v[1][order[i]], v[2][order[i]]});
+  }
+}
+
+// Inertia tensor from second moments S[i][j] = ∫ρ x_i x_j.
+Matrix3 inertia_from_moments(const Matrix3& s) {
+  const double tr = s[0][0] + s[1][1] + s[2][2];
+  Matrix3 i{};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) i[a][b] = (a == b ? tr : 0) - s[a][b];
+  return i;
+}
+
+MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std::vector<double>& err) const {
+  // The enclosures are padded by a relative 1e-9 (src/math/box.cpp), which
+  // the quadrature cannot see: no estimate is smaller than that.
+  std::vector<double> e = err;
+  for (size_t c = 0; c < e.size(); ++c) e[c] = std::max(e[c], 1e-8 * std::fabs(v[c]));
+  MassProperties r;
+  r.volume = {v[0], e[0]};
+  r.mass = {v[1], e[1]};
+  const double m = v[1];
+  const Vec3 d = m != 0 ? Vec3{v[2] / m, v[3] / m, v[4] / m} : Vec3{};  // centroid relative to the box centre
+  for (int i = 0; i < 3; ++i) {
+    r.centroid[i].value = center_[i] + d[i];
+    r.centroid[i].error = m != 0 ? e[2 + i] / std::fabs(m) + std::fabs(d[i]) * e[1] / std::fabs(m) : 0;
+  }
+  // Second moments about the box centre, then about the centroid and the origin.
+  const Matrix3 s_box{{{v[5], v[8], v[9]}, {v[8], v[6], v[10]}, {v[9], v[10], v[7]}}};
+  Matrix3 s_centroid{}, s_origin{};
+  const Vec3 first{v[2], v[3], v[4]};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      s_centroid[a][b] = s_box[a][b] - m * d[a] * d[b];
+      s_origin[a][b] =
+          s_box[a][b] + center_[a] * first[b] + center_[b] * first[a] + m * center_[a] * center_[b];
+    }
+  r.inertia_centroid = inertia_from_moments(s_centroid);
+  r.inertia_origin = inertia_from_moments(s_origin);
+  symmetric_eigen(r.inertia_centroid, r.principal_moments, r.principal_axes);
+  for (int g = 0; g < layout_.regions; ++g)
+    r.regions.push_back(
+        {s_.regions[g], {v[kMain + 2 * g], e[kMain + 2 * g]}, {v[kMain + 2 * g + 1], e[kMain + 2 * g + 1]}});
+  if (layout_.regions == 0 && !s_.regions.empty()) r.regions.push_back({s_.regions[0], r.volume, r.mass});
+  for (size_t p = 0; p < layout_.pairs.size(); ++p) {
+    const double vol = v[kMain + 2 * layout_.regions + p];
+    // Below the error of the volume itself, an overlap is not resolved.
+    if (vol > e[0] + 1e-12 * std::fabs(v[0]))
+      r.overlaps.push_back({s_.regions[layout_.pairs[p].first], s_.regions[layout_.pairs[p].second], vol});
+  }
+  return r;
+}
+
+}  // namespace
+
+MassProperties mass_properties(const Scene& scene, const MassOptions& options) {
+  if (options.resolution < 0 || options.resolution > 100000)
+    throw Error("resolution must be between 1 and 100000");
+  if (options.resolution == 0 && !(options.tolerance >= 1e-12 && options.tolerance < 1))
+    throw Error("tolerance must be between 1e-12 and 1");
+  MassIntegrator integrator(scene.impl(), options);
+  return integrator.run();
+}
+
+}  // namespace raycast
