@@ -155,6 +155,18 @@ TEST(Mass, UnboundedAndOpenSolidsAreErrors) {
                   0.5, 1e-5, "half a cube");
 }
 
+TEST(Mass, UjointMatchesItsClosedForm) {
+  // docs/benchmarks.md derives it: two yokes 2·(36 + 21.78π), the cross 4.096 + 3.2π.
+  MassOptions o;
+  o.tolerance = 1e-5;  // already 3e-8 true error (bench/mass_accuracy.sh); 1e-6 takes seconds
+  const MassProperties m = mass_properties(Scene::load_file(RAYCAST_SOURCE_DIR "/examples/ujoint.csg"), o);
+  expect_estimate(m.volume, 76.096 + 46.76 * kPi, 1e-6, "volume");
+  ASSERT_EQ(m.regions.size(), 2u);
+  EXPECT_EQ(m.regions[0].name, "steel");
+  EXPECT_NEAR(m.regions[0].volume.value, 72 + 43.56 * kPi, 1e-4);
+  EXPECT_NEAR(m.regions[1].mass.value, 8.8 * (4.096 + 3.2 * kPi), 1e-3);
+}
+
 TEST(Mass, ClosedPolyhedronMatchesItsVolume) {
   // A tetrahedron with edges 1 along the axes: volume 1/6, centroid (1/4, 1/4, 1/4).
   const MassProperties m = weigh(
