@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <string>
 
 #include "raycast/scene.hpp"
@@ -18,6 +19,9 @@ Vec3 parse_vec3(const std::string& text, const std::string& flag);
 
 /// Loads the scene named on the command line ("-" reads standard input).
 Scene load_scene(const std::string& path);
+
+/// Set by SIGINT/SIGTERM; long jobs poll it and stop with "interrupted".
+extern std::atomic<bool> g_interrupted;
 
 /// Registers a subcommand; `run` is called when it was chosen.
 void add_query_command(CLI::App& app);

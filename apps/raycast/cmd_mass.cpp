@@ -34,6 +34,7 @@ void run_mass(const MassCliOptions& opt) {
   mo.resolution = opt.resolution;
   if (opt.tolerance != 0) mo.tolerance = opt.tolerance;
   mo.threads = opt.threads;
+  mo.cancel = &g_interrupted;
   const bool bar = !opt.quiet && !opt.json && isatty(2);
   if (bar) mo.progress = [](double f) { fmt::print(stderr, "\rweighing... {:3.0f}%", f * 100); };
   const Scene scene = load_scene(opt.scene);

@@ -18,7 +18,7 @@ struct RenderCliOptions {
   std::string size = "800x600";
   std::string camera, projection, shadows = "on", aa = "none";
   double fov = 0;
-  int max_depth = 3, samples = 4, threads = 0;
+  int max_depth = 3, samples = 4, threads = 0, max_size = 16384;
   uint64_t seed = 0;
   bool verbose = false, json = false, quiet = false;
 };
@@ -101,6 +101,9 @@ void run_render(const RenderCliOptions& opt) {
   if (opt.samples < 1 || opt.samples > 1024) throw UsageError("--samples: expected 1 to 1024");
   if (opt.max_depth < 0 || opt.max_depth > 64) throw UsageError("--max-depth: expected 0 to 64");
   if (opt.threads < 0) throw UsageError("--threads: expected a positive count");
+  if (opt.max_size < 1) throw UsageError("--max-size: expected a positive number of pixels");
+  ro.max_side = opt.max_size;
+  ro.cancel = &g_interrupted;
   ro.max_depth = opt.max_depth;
   ro.samples = opt.samples;
   ro.threads = opt.threads;
@@ -179,6 +182,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--normals", opt->normals, "Write a normal map (.png or .pfm)");
   cmd->add_option("--ids", opt->ids, "Write the visible surfaces' ids as colours (.png)");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
+  cmd->add_option("--max-size", opt->max_size, "Largest width or height accepted (default 16384)");
   cmd->add_option("--seed", opt->seed, "Seed for jittered sampling");
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--json", opt->json, "Print a JSON summary");

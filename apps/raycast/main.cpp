@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <iterator>
@@ -11,6 +12,17 @@
 #include "cli.hpp"
 
 namespace raycast::cli {
+
+std::atomic<bool> g_interrupted{false};
+namespace {
+volatile std::sig_atomic_t g_signal = 0;
+// Only sets flags: the job polls them, stops, and leaves no partial file
+// (outputs are written to a temporary and renamed only when complete).
+void on_signal(int sig) {
+  g_signal = sig;
+  g_interrupted.store(true);
+}
+}  // namespace
 
 Vec3 parse_vec3(const std::string& text, const std::string& flag) {
   double v[3];
@@ -53,6 +65,11 @@ int main(int argc, char** argv) {
   cli::add_info_command(app);
   cli::add_render_command(app);
   cli::add_mass_command(app);
+  struct sigaction action {};
+  action.sa_handler = cli::on_signal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -64,6 +81,10 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "raycast: error: {}\n", e.what());
     return 2;
   } catch (const Error& e) {
+    if (cli::g_interrupted) {
+      fmt::print(stderr, "raycast: interrupted\n");
+      return 128 + cli::g_signal;
+    }
     fmt::print(stderr, "raycast: error: {}\n", e.what());
     return 1;
   } catch (const std::bad_alloc&) {

@@ -83,13 +83,13 @@ struct EdgePolyline {
 };
 
 struct EdgeStats {
-  uint64_t rays = 0;          // every ray cast
-  uint64_t pixels = 0;        // width × height: what one ray per pixel would cost
-  uint64_t grid_rays = 0;     // coherent: the sparse grid and the searches between its samples
-  uint64_t follow_rays = 0;   // coherent: following the edges pixel by pixel
-  uint64_t refine_rays = 0;   // the binary searches across the edges (vector output)
-  uint64_t edge_pixels = 0;   // pixels set in the raster
-  uint64_t crossings = 0;     // neighbour pairs that see different surfaces (all layers)
+  uint64_t rays = 0;         // every ray cast
+  uint64_t pixels = 0;       // width × height: what one ray per pixel would cost
+  uint64_t grid_rays = 0;    // coherent: the sparse grid and the searches between its samples
+  uint64_t follow_rays = 0;  // coherent: following the edges pixel by pixel
+  uint64_t refine_rays = 0;  // the binary searches across the edges (vector output)
+  uint64_t edge_pixels = 0;  // pixels set in the raster
+  uint64_t crossings = 0;    // neighbour pairs that see different surfaces (all layers)
   double seconds = 0;
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -29,6 +30,9 @@ struct MassOptions {
   int threads = 0;  // 0: all cores
   /// Called with the finished fraction now and then, from one thread at a time.
   std::function<void(double)> progress;
+  /// When set and it becomes true, the integration stops soon and throws
+  /// raycast::Error("interrupted").
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 using Matrix3 = std::array<std::array<double, 3>, 3>;

@@ -2,6 +2,7 @@
 // surface-id maps.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -31,6 +32,12 @@ struct RenderOptions {
   bool want_depth = false, want_normals = false, want_ids = false;
   /// Called with the finished fraction (0..1) now and then, from one thread at a time.
   std::function<void(double)> progress;
+  /// When set and it becomes true, the render stops within a tile and
+  /// throws raycast::Error("interrupted"); nothing is returned or written.
+  const std::atomic<bool>* cancel = nullptr;
+  /// The largest width or height accepted (a request beyond it fails at
+  /// once, before anything is allocated).
+  int max_side = 16384;
 };
 
 struct RenderResult {

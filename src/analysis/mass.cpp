@@ -383,12 +383,10 @@ class MassIntegrator {
   // (per unit of y, so that the outer integral's share adds up).
   void inner(Caster& c, double y, const double* allowance, double* value, double* error) {
     const int k = layout_.size();
-    std::vector<double> scaled(k);
-    for (int q = 0; q < k; ++q) scaled[q] = allowance[q];
     const std::vector<double> cuts =
         breakpoints(box_.lo.x, box_.hi.x, 4 * pieces_x_, [&](double x) { return signature(c, x, y); });
     integrate_pieces(
-        cuts, pieces_x_, scaled.data(),
+        cuts, pieces_x_, allowance,
         [&](const double* xs, int n, double* values, double* errors) {
           for (int i = 0; i < n; ++i) {
             cast(c, xs[i], y, values + static_cast<size_t>(i) * k);
@@ -417,6 +415,7 @@ class MassIntegrator {
     integrate_pieces(
         cuts, pieces_y_, allowance,
         [&](const double* ys, int n, double* values, double* errors) {
+          if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) throw Error("interrupted");
           tbb::parallel_for(0, n, [&](int i) {
             inner(casters_.local(), ys[i], inner_allowance.data(), values + static_cast<size_t>(i) * k,
                   errors + static_cast<size_t>(i) * k);

@@ -6,6 +6,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -23,7 +24,6 @@ namespace raycast {
 
 namespace {
 
-constexpr int kMaxImageSide = 16384;
 constexpr int kMaxSamples = 1024;
 constexpr int kTile = 16;
 
@@ -251,6 +251,7 @@ class Renderer {
         });
       }
     });
+    if (cancelled()) throw Error("interrupted");
     for (const Tracer& t : tracers) r.rays += t.rays;
     r.primary_rays = primary_rays_.load();
     fill_maps(r);
@@ -260,9 +261,16 @@ class Renderer {
 
  private:
   static Camera pick_camera(const Scene& scene, const RenderOptions& o) {
-    if (o.width <= 0 || o.height <= 0 || o.width > kMaxImageSide || o.height > kMaxImageSide)
-      throw Error(fmt::format("image size {}x{} is outside 1x1 .. {}x{}", o.width, o.height, kMaxImageSide,
-                              kMaxImageSide));
+    if (o.width <= 0 || o.height <= 0 || o.width > o.max_side || o.height > o.max_side)
+      throw Error(fmt::format("image size {}x{} is outside 1x1 .. {}x{} (raise the limit with --max-size)",
+                              o.width, o.height, o.max_side, o.max_side));
+    // About 80 bytes a pixel (colour, the centre sample, the maps): refuse
+    // what cannot fit rather than fail half-way.
+    const double bytes = 80.0 * o.width * o.height;
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0 && bytes > 0.8 * static_cast<double>(pages) * page)
+      throw Error(fmt::format("image size {}x{} needs about {:.1f} GiB, more than this machine's memory",
+                              o.width, o.height, bytes / (1u << 30)));
     if (o.samples < 1 || o.samples > kMaxSamples)
       throw Error(fmt::format("samples must be between 1 and {}, not {}", kMaxSamples, o.samples));
     if (o.max_depth < 0 || o.max_depth > 64) throw Error("max depth must be between 0 and 64");
@@ -278,11 +286,14 @@ class Renderer {
   void for_each_tile(F&& body) {
     const int tx = tiles_x(), count = tx * tiles_y();
     tbb::parallel_for(0, count, [&](int tile) {
+      if (cancelled()) return;
       const int x0 = (tile % tx) * kTile, y0 = (tile / tx) * kTile;
       body(x0, y0, std::min(x0 + kTile, options_.width), std::min(y0 + kTile, options_.height));
       report_progress();
     });
   }
+
+  bool cancelled() const { return options_.cancel && options_.cancel->load(std::memory_order_relaxed); }
 
   void report_progress() {
     const int done = ++tiles_done_;

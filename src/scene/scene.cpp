@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -69,6 +70,21 @@ Scene Scene::load_file(const std::string& path) {
   if (!in)
     throw Error(FileLoc{path, 0, 0}, errno ? fmt::format("cannot open file: {}", std::strerror(errno))
                                            : std::string("cannot open file"));
+  // Parsing takes roughly 30 bytes of memory per byte of scene text: refuse
+  // a file that could not fit before reading it.
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<double>(in.tellg());
+  in.seekg(0, std::ios::beg);
+  constexpr double kMaxSceneBytes = 1024.0 * 1024 * 1024;
+  if (size > kMaxSceneBytes)
+    throw Error(
+        FileLoc{path, 0, 0},
+        fmt::format("the scene file is {:.0f} MiB, more than the limit of 1024 MiB", size / (1 << 20)));
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0 && 30 * size > 0.8 * static_cast<double>(pages) * page)
+    throw Error(FileLoc{path, 0, 0}, fmt::format("the scene file is {:.0f} MiB: too large to load in this "
+                                                 "machine's memory",
+                                                 size / (1 << 20)));
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw Error(FileLoc{path, 0, 0}, "cannot read file");

@@ -98,6 +98,28 @@ TEST(RenderCli, FailedWriteLeavesNoFile) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+TEST(RenderCli, SignalsStopPromptlyAndLeaveNoFile) {
+  for (const auto& [sig, status] : {std::pair{"INT", 130}, std::pair{"TERM", 143}}) {
+    const std::string out = tmp(std::string("killed-") + sig + ".png");
+    std::filesystem::remove(out);
+    // A render that would take minutes, stopped after half a second.
+    const Result r =
+        shell(kBinary + " render " + kUjoint + " --size 2000x2000 --aa grid --samples 256 --quiet -o " + out +
+              " 2>/dev/null & pid=$!; sleep 0.5; kill -" + sig + " $pid; wait $pid; echo $?");
+    EXPECT_EQ(std::stoi(r.out), status) << sig;
+    EXPECT_FALSE(std::filesystem::exists(out)) << sig;
+  }
+}
+
+TEST(RenderCli, SizeLimitFailsAtOnce) {
+  Result r = shell(kBinary + " render " + kUjoint + " --size 20000x20000 -o " + tmp("huge.png") + " 2>&1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("--max-size"), std::string::npos) << r.out;
+  r = shell(kBinary + " render " + kUjoint + " --size 20000x20 --max-size 20000 -o " + tmp("wide.png") +
+            " 2>&1");
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
 TEST(RenderCli, BadUsageExitsTwo) {
   for (const char* flags :
        {"--size 0x10", "--size 10", "--size axb", "--aa fancy", "--shadows maybe", "--samples 0",

@@ -2,6 +2,7 @@
 // determinism across thread counts, anti-aliasing ray counts.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <raycast/render.hpp>
 
@@ -192,6 +193,44 @@ TEST(Render, ImageTextureOnABoxFace) {
     EXPECT_NEAR(c.z, want[k].z, 1e-6) << k;
   }
   EXPECT_THROW(Scene::from_string("material(image = \"/nonexistent.png\") cube(1);", "t.csg"), Error);
+}
+
+// No fixed epsilon anywhere: the same scene at 1e-3 and at 1e6 of its size
+// (camera and lights included) gives the same picture — no acne, no lost
+// shadows, no speckles where faces coincide.
+TEST(Render, ScaleInvariance) {
+  auto scene_at = [](double s) {
+    return Scene::from_string(
+        "scale(" + std::to_string(s) +
+        ") {"
+        "camera(eye = [6, -8, 5], center = [0, 0, 0], fov = 40);"
+        "light(position = [8, -6, 12]); light(direction = [1, 2, -1], intensity = 0.3);"
+        "translate([-6, -6, -2]) cube([12, 12, 0.5]);"
+        "difference() { cube(2.4, center = true); sphere(1.6); cube([1, 1, 5], center = true); }"
+        "translate([3, 2, -0.5]) torus(R = 1, r = 0.4);"
+        "difference() { translate([-3, 2, -1.5]) cube(2); translate([-3, 2, -1.5]) cube(1); }"  // coincident
+                                                                                                // faces
+        "}");
+  };
+  RenderOptions o;
+  o.width = 96;
+  o.height = 72;
+  const RenderResult ref = render(scene_at(1), o);
+  for (double s : {1e-3, 1e6}) {
+    const RenderResult r = render(scene_at(s), o);
+    int bad = 0;
+    for (size_t i = 0; i < r.color.size(); ++i)
+      bad += std::fabs(linear_to_srgb8(r.color[i]) - linear_to_srgb8(ref.color[i])) > 2;
+    EXPECT_LE(bad, 3) << "scale " << s;  // a silhouette pixel or two may round the other way
+  }
+}
+
+TEST(Render, CancelStopsWithoutAResult) {
+  const Scene scene = Scene::from_string("sphere(1);");
+  std::atomic<bool> cancel{true};
+  RenderOptions o;
+  o.cancel = &cancel;
+  EXPECT_THROW(render(scene, o), Error);
 }
 
 TEST(Render, RejectsImpossibleOptions) {
