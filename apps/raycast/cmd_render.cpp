@@ -23,59 +23,11 @@ struct RenderCliOptions {
   bool verbose = false, json = false, quiet = false;
 };
 
-void parse_size(const std::string& text, int& w, int& h) {
-  const char* begin = text.data();
-  const char* end = begin + text.size();
-  auto [mid, e1] = std::from_chars(begin, end, w);
-  bool ok = e1 == std::errc() && mid != end && *mid == 'x';
-  if (ok) {
-    auto [last, e2] = std::from_chars(mid + 1, end, h);
-    ok = e2 == std::errc() && last == end;
-  }
-  if (!ok || w <= 0 || h <= 0)
-    throw UsageError(fmt::format("--size: expected WIDTHxHEIGHT, found '{}'", text));
-}
-
-// OpenSCAD's --camera=EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z.
-void parse_camera(const std::string& text, Camera& c) {
-  std::vector<double> v;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    const size_t comma = std::min(text.find(',', pos), text.size());
-    const std::string part = text.substr(pos, comma - pos);
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (part.empty() || used != part.size() || !std::isfinite(x))
-      throw UsageError(fmt::format(
-          "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
-    v.push_back(x);
-    pos = comma + 1;
-  }
-  if (v.size() == 7)
-    throw UsageError(
-        "--camera: OpenSCAD's gimbal form (7 numbers) is not supported; give EYE,CENTER (6 numbers)");
-  if (v.size() != 6)
-    throw UsageError(fmt::format(
-        "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found {}", v.size()));
-  c.eye = {v[0], v[1], v[2]};
-  c.center = {v[3], v[4], v[5]};
-  if (!(dot(c.center - c.eye, c.center - c.eye) > 0))
-    throw UsageError("--camera: the eye and the centre must differ");
-  // Z up, unless the view is straight up or down.
-  c.up = length(cross(c.center - c.eye, Vec3{0, 0, 1})) > 1e-9 * length(c.center - c.eye) ? Vec3{0, 0, 1}
-                                                                                          : Vec3{0, 1, 0};
-}
-
 std::string default_output(const std::string& scene) {
   if (scene == "-") return "out.png";
   std::string base = scene.substr(scene.find_last_of('/') + 1);
   const size_t dot = base.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) base = base.substr(0, dot);
+  if (dot != std::string::npos && dot > 0) base.resize(dot);
   return base + ".png";
 }
 
@@ -94,10 +46,8 @@ void run_render(const RenderCliOptions& opt) {
     ro.aa = AntiAliasing::kAdaptive;
   else
     throw UsageError("--aa: expected none, grid, jitter or adaptive");
-  if (opt.projection != "" && opt.projection != "perspective" && opt.projection != "ortho")
-    throw UsageError("--projection: expected perspective or ortho");
-  if (opt.fov != 0 && !(opt.fov > 0 && opt.fov < 180))
-    throw UsageError("--fov: expected an angle between 0 and 180");
+  const CameraFlags camera_flags{opt.camera, opt.projection, opt.fov};
+  check_camera_flags(camera_flags);
   if (opt.samples < 1 || opt.samples > 1024) throw UsageError("--samples: expected 1 to 1024");
   if (opt.max_depth < 0 || opt.max_depth > 64) throw UsageError("--max-depth: expected 0 to 64");
   if (opt.threads < 0) throw UsageError("--threads: expected a positive count");
@@ -113,21 +63,7 @@ void run_render(const RenderCliOptions& opt) {
   ro.want_ids = !opt.ids.empty();
 
   const Scene scene = load_scene(opt.scene);
-  // The view: --camera, else the scene's camera, else the automatic one;
-  // --projection and --fov adjust whichever it is.
-  const bool ortho_flag = opt.projection == "ortho";
-  const double aspect = static_cast<double>(ro.width) / ro.height;
-  Camera cam = scene.camera().present && opt.camera.empty()
-                   ? scene.camera()
-                   : automatic_camera(scene, aspect, ortho_flag, opt.fov > 0 ? opt.fov : 45);
-  if (!opt.camera.empty()) {
-    parse_camera(opt.camera, cam);
-    if (opt.projection.empty()) cam.orthographic = false;
-    // An orthographic view keeps the height that frames the model.
-  }
-  if (!opt.projection.empty()) cam.orthographic = ortho_flag;
-  if (opt.fov > 0) cam.fov = opt.fov;
-  ro.camera = cam;
+  ro.camera = choose_camera(scene, static_cast<double>(ro.width) / ro.height, camera_flags);
 
   const bool progress_bar = !opt.quiet && !opt.json && isatty(2);
   if (progress_bar)

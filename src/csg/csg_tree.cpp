@@ -61,7 +61,7 @@ void CsgEvaluator::evaluate(const CsgTree& tree, const RayD& ray, bool first_onl
       }
       const SpanList& result = acc;
       f.next_child = tree.nodes[f.next_child].end;
-      if (f.next_child >= node.end) {
+      if (f.next_child >= node.end) {  // NOLINT(bugprone-branch-clone): two reasons to finish, kept apart
         finished = true;
       } else if (op == SetOp::kUnion) {
         // Dynamic bounding: only what starts before the current first entry

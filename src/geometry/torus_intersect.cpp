@@ -108,7 +108,7 @@ double implicit_dd(double R, double r, const Vec3& o, const Vec3& d, double t, d
 }
 
 // Classes of a sample of the inside function.
-constexpr signed char kOut = 0, kIn = 1, kUnsure = 2;
+constexpr int kOut = 0, kIn = 1, kUnsure = 2;
 
 // The ray in the local frame (c + s·u, lengths in units of B = R + r),
 // together with the caller's ray o + t·d for exact re-evaluation.
@@ -123,7 +123,7 @@ struct Frame {
   // The class at s, and the inside function there (in local units) in *g.
   // Where double precision cannot settle the sign, double-double on the
   // input ray itself does (the local copy c + s·u is only accurate to ~ε).
-  signed char classify(double s, double* g) const {
+  int classify(double s, double* g) const {
     double err;
     *g = local_implicit(c, u, R, r, s, nullptr, &err);
     if (std::abs(*g) > err) return *g < 0 ? kIn : kOut;
@@ -264,7 +264,7 @@ int intersect_torus(double R, double r, const Vec3& o, const Vec3& d, double t_m
   // k, the starting point for locating a crossing between samples k − 1, k.
   const Frame frame{c, u, big_rs, rs, o, d, R, r, t_c, s_per_t, inv_b};
   double xs[16], gs[16], guess[16];
-  signed char cls[16];
+  int cls[16];  // kIn, kOut or kUnsure per sample
   int ns = 0;
   double pending_bp = lo;
   auto add_sample = [&](double x) {

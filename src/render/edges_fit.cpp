@@ -36,7 +36,8 @@ double cross2(ImagePoint a, ImagePoint b) { return a.x * b.y - a.y * b.x; }
 double dist2(ImagePoint a, ImagePoint b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 double det3(const Mat3& m) {
-  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+         m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
@@ -201,7 +202,8 @@ std::vector<Piece> segment_open(std::span<const ImagePoint> q, const FitLimits& 
       const Piece& a = out[n];
       const Piece& b = out[n + 1];
       Piece merged;
-      const bool lines = a.element.kind == EdgeElement::Kind::kLine && b.element.kind == EdgeElement::Kind::kLine;
+      const bool lines =
+          a.element.kind == EdgeElement::Kind::kLine && b.element.kind == EdgeElement::Kind::kLine;
       const bool ok = lines ? fit_segment(sub_span(a.first, b.last), limits, merged)
                             : fit_arc(sub_span(a.first, b.last), false, limits, merged);
       if (!ok) continue;
@@ -218,7 +220,18 @@ std::vector<Piece> segment_open(std::span<const ImagePoint> q, const FitLimits& 
 // Puts the shared end of two consecutive lines at their intersection when
 // it is near the shared point (a corner of the outline).
 void snap_corner(Piece& a, Piece& b, ImagePoint shared) {
-  if (a.element.kind != EdgeElement::Kind::kLine || b.element.kind != EdgeElement::Kind::kLine) return;
+  const bool a_line = a.element.kind == EdgeElement::Kind::kLine;
+  const bool b_line = b.element.kind == EdgeElement::Kind::kLine;
+  if (a_line != b_line) {
+    // A line running into an arc (usually tangentially, as a silhouette
+    // into a rim): the line takes the arc's end, so the outline stays
+    // connected; the arc keeps its exact ellipse.
+    ImagePoint& line_end = a_line ? a.element.b : b.element.a;
+    const ImagePoint arc_end = a_line ? b.element.a : a.element.b;
+    if (dist2(line_end, arc_end) <= 1.5) line_end = arc_end;
+    return;
+  }
+  if (!a_line) return;
   const double s = cross2(a.line.dir, b.line.dir);
   if (std::fabs(s) < 0.02) return;
   const double u = cross2(sub(b.line.point, a.line.point), b.line.dir) / s;
@@ -344,7 +357,8 @@ bool fit_ellipse(std::span<const ImagePoint> points, Ellipse& ellipse) {
                     reduced[1][1] * reduced[2][2] - reduced[1][2] * reduced[2][1];
   const double coeffs[4] = {-det3(reduced), c2, -tr, 1};
   double bound = 0;
-  for (const auto& row : reduced) bound = std::max(bound, std::fabs(row[0]) + std::fabs(row[1]) + std::fabs(row[2]));
+  for (const auto& row : reduced)
+    bound = std::max(bound, std::fabs(row[0]) + std::fabs(row[1]) + std::fabs(row[2]));
   if (!(bound > 0) || !std::isfinite(bound)) return false;
   double roots[3];
   const int count = real_roots_in_interval(coeffs, 3, -1.01 * bound, 1.01 * bound, roots);
@@ -420,8 +434,8 @@ bool fit_arc(std::span<const ImagePoint> points, bool closed, const FitLimits& l
   // the fit would bridge blindly.
   double theta_prev = 0, theta_first = 0, total = 0;
   double forward = 0, backward = 0;
-  const double max_gap = 6.0 / r_max;         // radians: 6 px along the curve
-  const double max_back = 0.5 / r_max;        // half a pixel of backward motion
+  const double max_gap = 6.0 / r_max;   // radians: 6 px along the curve
+  const double max_back = 0.5 / r_max;  // half a pixel of backward motion
   std::vector<double> steps;
   steps.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
@@ -510,14 +524,12 @@ std::vector<Piece> fit_chain(std::span<const ImagePoint> points, bool closed, co
     if (!(lines ? fit_segment(joined, limits, merged) : fit_arc(joined, false, limits, merged))) break;
     start = (start + last.first) % n;
   }
-  for (size_t i = 0; i + 1 < pieces.size(); ++i)
-    snap_corner(pieces[i], pieces[i + 1], open[pieces[i].last]);
+  for (size_t i = 0; i + 1 < pieces.size(); ++i) snap_corner(pieces[i], pieces[i + 1], open[pieces[i].last]);
   if (pieces.size() > 1) snap_corner(pieces.back(), pieces.front(), open[0]);
-  // Back to the caller's indices (the last piece ends at n: point 0 again
-  // after the rotation, i.e. `start`).
+  // Back to the caller's indices (a piece may wrap past the last point).
   for (Piece& p : pieces) {
     p.first = (p.first + start) % n;
-    p.last = p.last == n ? n : (p.last + start) % n;
+    p.last = (p.last + start) % n;
   }
   return pieces;
 }

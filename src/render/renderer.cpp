@@ -338,7 +338,9 @@ class Renderer {
         c = {0, 0, 0};
         for (int s = 0; s < options_.samples; ++s) {
           const double jx = rng.uniform(), jy = rng.uniform();
-          const double sx = strata ? ((s % k) + jx) / k : jx, sy = strata ? ((s / k) + jy) / k : jy;
+          const double sx = strata ? ((s % k) + jx) / k : jx;
+          const int row = s / k;  // the stratum's row
+          const double sy = strata ? (row + jy) / k : jy;
           c += sample(t, x + sx, y + sy, nullptr);
         }
         c = c / options_.samples;
