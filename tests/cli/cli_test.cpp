@@ -1,8 +1,6 @@
 // The raycast binary as a user runs it: exit codes, messages, outputs.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,24 +9,13 @@
 #include <sstream>
 #include <string>
 
+#include "support/shell.hpp"
+
 namespace {
 
-struct Result {
-  int status;
-  std::string out;  // stdout and stderr together
-};
-
-Result shell(const std::string& cmd) {
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int st = pclose(pipe);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-const std::string kBinary = RAYCAST_BINARY;
+using Result = raycast::testing::ShellResult;
+using raycast::testing::shell;
+const std::string kBinary = raycast::testing::kRaycast;
 
 // stdout and stderr together
 Result run(const std::string& args) { return shell(kBinary + " " + args + " 2>&1"); }

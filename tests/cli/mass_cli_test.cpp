@@ -1,32 +1,19 @@
 // raycast mass as a user runs it: the JSON contract, errors.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 
+#include "support/shell.hpp"
+
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-};
-
-Result shell(const std::string& cmd) {
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int st = pclose(pipe);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-const std::string kBinary = RAYCAST_BINARY;
+using Result = raycast::testing::ShellResult;
+using raycast::testing::shell;
+const std::string kBinary = raycast::testing::kRaycast;
 
 TEST(MassCli, JsonHasEveryFigure) {
   const Result r = shell("echo 'material(name = \"steel\", density = 7.85) torus(R = 3, r = 1);' | " +

@@ -1,9 +1,7 @@
 // raycast render as a user runs it: files written whole, the same bytes for
 // any thread count, maps, usage errors.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,25 +10,13 @@
 #include <string>
 
 #include "io/image.hpp"
+#include "support/shell.hpp"
 
 namespace {
 
-struct Result {
-  int status;
-  std::string out;
-};
-
-Result shell(const std::string& cmd) {
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int st = pclose(pipe);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-const std::string kBinary = RAYCAST_BINARY;
+using Result = raycast::testing::ShellResult;
+using raycast::testing::shell;
+const std::string kBinary = raycast::testing::kRaycast;
 const std::string kUjoint = std::string(RAYCAST_SOURCE_DIR) + "/examples/ujoint.csg";
 
 std::string slurp(const std::string& path) {

@@ -23,6 +23,15 @@ namespace raycast::fuzz {
   std::abort();
 }
 
+/// Set (RAYCAST_FUZZ_SKIP_KNOWN=1, as tests/fuzz/run.sh does while fuzzing):
+/// do not stop at the bugs already filed (tests/fuzz/README.md), so that
+/// fuzzing goes on to find new ones. Unset (replaying regressions): check
+/// everything.
+inline bool skip_known_bugs() {
+  static const bool skip = std::getenv("RAYCAST_FUZZ_SKIP_KNOWN") != nullptr;
+  return skip;
+}
+
 /// The ray's scale in units of t: what a relative tolerance is taken of.
 inline double t_scale(const Ray& ray, double extent) {
   const Vec3& o = ray.origin;
@@ -36,6 +45,16 @@ inline double t_scale(const Ray& ray, double extent) {
 inline void check_segments(const Scene& scene, const Ray& ray, const std::vector<Segment>& segs,
                            const std::string& text) {
   const double dlen = length(ray.dir);
+  // An open polyhedron has no inside (`raycast info` warns): crossing parity
+  // may leave a ray "inside" until the end of the mesh's box.
+  const bool open_mesh = scene.stats().open_edges > 0;
+  // Known bug: a sphere of radius above ~1.3e154 overflows r² and loses its
+  // surfaces (see README.md); other primitives that large may do the same.
+  const Bounds b = scene.bounds();
+  double reach = 0;
+  for (int k = 0; k < 3 && !b.empty; ++k)
+    reach = std::fmax(reach, std::fmax(std::fabs(b.lo[k]), std::fabs(b.hi[k])));
+  const bool huge = std::isfinite(reach) && reach > 1e150 && skip_known_bugs();
   double prev_out = -INFINITY;
   for (size_t i = 0; i < segs.size(); ++i) {
     const Segment& s = segs[i];
@@ -51,7 +70,7 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
       const SurfacePoint& p = end == 0 ? s.in : s.out;
       if (p.primitive == -1) {
         // Not a surface: only where the ray starts or stops inside.
-        if (p.t != (end == 0 ? ray.t_min : ray.t_max))
+        if (p.t != (end == 0 ? ray.t_min : ray.t_max) && !open_mesh && !huge)
           fail(at + "end without a surface away from t_min/t_max", ray, text);
         continue;
       }
@@ -59,7 +78,10 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
       (void)scene.face_name(p.primitive, p.face);
       if (!std::isfinite(p.t)) fail(at + "surface at infinite t", ray, text);
       const double n = length(p.normal);
-      if (!(std::fabs(n - 1) < 1e-9)) fail(at + "normal not unit", ray, text);
+      // Known bug: a zero normal where the surface's gradient vanishes (a
+      // quadric cone's apex).
+      const bool known_zero = n == 0 && skip_known_bugs();
+      if (!(std::fabs(n - 1) < 1e-9) && !known_zero) fail(at + "normal not unit", ray, text);
       const double along = dot(p.normal, ray.dir) / dlen;
       if (end == 0 ? along > 1e-12 : along < -1e-12) fail(at + "normal oriented against its role", ray, text);
       const Vec3 q = ray.origin + p.t * ray.dir;
@@ -72,7 +94,8 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
 /// first_hit agrees with the first segment.
 inline void check_first_hit(const Ray& ray, const Hit& hit, const std::vector<Segment>& segs,
                             const std::string& text) {
-  if (hit.hit != !segs.empty()) fail(hit.hit ? "first_hit hits, segments empty" : "first_hit misses", ray, text);
+  if (hit.hit != !segs.empty())
+    fail(hit.hit ? "first_hit hits, segments empty" : "first_hit misses", ray, text);
   if (!hit.hit) return;
   const SurfacePoint& a = hit.surface;
   const SurfacePoint& b = segs[0].in;

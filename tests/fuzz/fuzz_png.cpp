@@ -39,12 +39,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     image = raycast::read_png(path, kMaxPixels);
   } catch (const raycast::Error& e) {
     if (e.loc().file != path) fail("the error does not name the file");
+    if (std::getenv("FUZZ_PNG_VERBOSE")) std::fprintf(stderr, "error: %s\n", e.what());
     return 0;
   }
   if (image.width <= 0 || image.height <= 0 || image.channels != 4) fail("bad image shape");
   if (static_cast<uint64_t>(image.width) * static_cast<uint64_t>(image.height) > kMaxPixels)
     fail("image larger than max_pixels");
   if (image.data.size() != static_cast<size_t>(image.width) * image.height * 4) fail("bad data size");
+  if (std::getenv("FUZZ_PNG_VERBOSE")) std::fprintf(stderr, "ok: %dx%d\n", image.width, image.height);
   for (const float v : image.data)
     if (!(v >= 0.0f && v <= 1.0f)) fail("sample outside [0, 1]");
   return 0;

@@ -1,0 +1,41 @@
+# The fuzz targets: a separate small project, so that the main build does not
+# need clang. Built by tests/fuzz/run.sh into build-fuzz/:
+#   cmake -S tests/fuzz -B build-fuzz -DCMAKE_CXX_COMPILER=clang++
+cmake_minimum_required(VERSION 3.22)
+project(raycast_fuzz LANGUAGES CXX)
+
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "the fuzz targets need clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Fuzz CACHE STRING "Build type" FORCE)
+endif()
+
+get_filename_component(RAYCAST_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+find_package(fmt REQUIRED)
+find_package(TBB REQUIRED)
+find_package(PNG REQUIRED)
+
+# -O1 -g keeps the build quick and the stack traces readable. Every UBSan
+# finding aborts (no recovery), so libFuzzer keeps it as a crash.
+set(FUZZ_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
+               -ffp-contract=off)
+
+file(GLOB_RECURSE RAYCAST_SOURCES CONFIGURE_DEPENDS ${RAYCAST_ROOT}/src/*.cpp)
+add_library(raycast_fuzzlib STATIC ${RAYCAST_SOURCES})
+target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYCAST_ROOT}/src)
+# fuzzer-no-link: coverage instrumentation for the library without a main().
+target_compile_options(raycast_fuzzlib PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+target_link_libraries(raycast_fuzzlib PUBLIC fmt::fmt TBB::tbb PNG::PNG)
+
+foreach(target fuzz_scene fuzz_png fuzz_csg)
+  add_executable(${target} ${target}.cpp)
+  target_compile_options(${target} PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${target} PRIVATE raycast_fuzzlib)
+endforeach()
