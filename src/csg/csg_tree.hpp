@@ -17,18 +17,35 @@ enum class CsgKind : uint8_t { kPrimitive, kUnion, kIntersection, kDifference, k
 /// [i, end); its first child (if any) is i + 1 and each child's `end` is the
 /// next child's index. Difference is the first child minus all the others.
 struct CsgNode {
+  static constexpr uint32_t kNoBvh = 0xffffffffu;
   CsgKind kind = CsgKind::kEmpty;
   uint32_t end = 0;
   uint32_t primitive = 0;  // kPrimitive: index into CsgTree::primitives
+  uint32_t bvh = kNoBvh;   // kUnion with many children: root of its BVH in CsgTree::bvh
   Box box;                 // world bounds of everything the subtree can contain
+};
+
+/// A node of the bounding volume hierarchy over a union's children. Inner
+/// nodes have their left child next (index + 1) and the right at `first`;
+/// leaves list `count` child node indices at CsgTree::bvh_items[first...].
+struct UnionBvhNode {
+  Box box;
+  uint32_t first = 0;
+  uint32_t count = 0;  // 0 for an inner node
 };
 
 struct CsgTree {
   std::vector<CsgNode> nodes;  // nodes[0] is the root; empty vector = empty scene
   std::vector<Primitive> primitives;
   std::vector<Mesh> meshes;
-  uint32_t depth = 0;  // longest root-to-leaf path, in nodes
+  std::vector<UnionBvhNode> bvh;    // every union's hierarchy, one after another
+  std::vector<uint32_t> bvh_items;  // CSG node indices referenced by BVH leaves
+  uint32_t depth = 0;               // longest root-to-leaf path, in nodes
 };
+
+/// Builds a BVH over the children of every union with at least
+/// `min_children` bounded children (a sphereflake is one union of thousands).
+void build_union_bvhs(CsgTree& tree, uint32_t min_children = 8);
 
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
 /// origin's magnitude, in units of t.
@@ -52,15 +69,23 @@ class CsgEvaluator {
  private:
   struct Frame {
     uint32_t node;
-    uint32_t next_child;  // 0 until the node has started
+    uint32_t next_child;  // without a BVH: the child to visit next
     uint32_t slot;        // index of this node's result list in lists_
+    uint32_t children_done;
+    uint32_t bvh_base, bvh_top;  // this frame's part of bvh_stack_ (unions with a BVH)
     double t0, t1;
     bool first_only;
+    bool started;
   };
   void evaluate(const CsgTree& tree, const RayD& ray, bool first_only, const std::vector<uint8_t>* enabled);
+  // The next child of a BVH union whose box the ray meets within [t0, t1],
+  // nearest boxes first; kNoChild when there is none left.
+  static constexpr uint32_t kNoChild = 0xffffffffu;
+  uint32_t next_bvh_child(const CsgTree& tree, const RaySlabs& slabs, Frame& f);
 
   std::vector<Frame> frames_;
   std::vector<SpanList> lists_;
+  std::vector<uint32_t> bvh_stack_;  // BVH node indices, or child node indices | kItemBit
 };
 
 }  // namespace raycast

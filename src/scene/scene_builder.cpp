@@ -147,7 +147,8 @@ struct State {
 
 class SceneBuilder {
  public:
-  SceneBuilder(const scad::Ast& ast, Scene::Impl& out) : ast_(ast), out_(out) {}
+  SceneBuilder(const scad::Ast& ast, const BuildOptions& options, Scene::Impl& out)
+      : ast_(ast), options_(options), out_(out) {}
 
   void build() {
     out_.materials.push_back(Material{});
@@ -754,6 +755,7 @@ class SceneBuilder {
   void simplify_and_flatten();
 
   const scad::Ast& ast_;
+  const BuildOptions& options_;
   Scene::Impl& out_;
   std::vector<BuildNode> build_nodes_;
   std::vector<Pending> pending_;
@@ -870,13 +872,14 @@ void SceneBuilder::simplify_and_flatten() {
     max_depth = std::max(max_depth, it.depth);
     const BuildNode& node = build_nodes_[it.build];
     const auto index = static_cast<uint32_t>(tree.nodes.size());
-    tree.nodes.push_back(CsgNode{node.kind, 0, node.primitive, box[it.build]});
+    tree.nodes.push_back(CsgNode{node.kind, 0, node.primitive, CsgNode::kNoBvh, box[it.build]});
     stack.push_back({it.build, true, index, it.depth});
     if (node.kind == CsgKind::kPrimitive) continue;
     for (auto c = node.children.rbegin(); c != node.children.rend(); ++c)
       stack.push_back({*c, false, 0, it.depth + 1});
   }
   tree.depth = max_depth;
+  if (options_.union_bvh) build_union_bvhs(tree);
   out_.stats.csg_nodes = static_cast<int>(tree.nodes.size());
   out_.stats.csg_depth = static_cast<int>(max_depth);
   const Box& b = tree.nodes[0].box;
@@ -888,10 +891,11 @@ void SceneBuilder::simplify_and_flatten() {
 
 }  // namespace
 
-std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name) {
+std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name,
+                                         const BuildOptions& options) {
   const scad::Ast ast = scad::parse(text, file_name);
   auto impl = std::make_shared<Scene::Impl>();
-  SceneBuilder builder(ast, *impl);
+  SceneBuilder builder(ast, options, *impl);
   builder.build();
   // Depth of the scene-language tree, without recursion.
   int depth = 0;

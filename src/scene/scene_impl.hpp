@@ -7,8 +7,8 @@
 
 #include "csg/csg_tree.hpp"
 #include "io/image.hpp"
-#include "render/texture.hpp"
 #include "raycast/scene.hpp"
+#include "render/texture.hpp"
 
 namespace raycast {
 
@@ -26,8 +26,13 @@ struct Scene::Impl {
   Bounds bounds;
 };
 
+struct BuildOptions {
+  bool union_bvh = true;  // false: unions scan their children in order (tests compare the two)
+};
+
 /// Builds a scene from scene-language text (src/scene/scene_builder.cpp).
-std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name);
+std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name,
+                                         const BuildOptions& options = {});
 
 /// Looks up an SVG/CSS colour name as OpenSCAD's color("name") accepts it
 /// (case-insensitive). Returns false when the name is unknown.

@@ -258,3 +258,49 @@ TEST(Csg, RandomTreesAgreeWithPointSampling) {
 
 }  // namespace
 }  // namespace raycast
+
+namespace raycast {
+namespace {
+
+// The BVH over union children must not change a single span: compare with
+// the plain in-order scan on union-heavy random scenes.
+TEST(UnionBvh, SameSpansAsScanningEveryChild) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::string text = "difference() { union() {\n";
+    const int n = 20 + 30 * trial;
+    for (int i = 0; i < n; ++i) text += random_primitive(rng) + "\n";
+    text += "}\n translate([0.3, 0, 0]) union() {";
+    for (int i = 0; i < 12; ++i)
+      text += "translate([" + std::to_string(u(rng) * 2) + ", 0, 0]) sphere(0.3);\n";
+    text += "} }";
+    const auto with = build_scene(text, "bvh.csg", BuildOptions{true});
+    const auto without = build_scene(text, "bvh.csg", BuildOptions{false});
+    ASSERT_FALSE(with->tree.bvh.empty());
+    ASSERT_TRUE(without->tree.bvh.empty());
+    CsgEvaluator eval;
+    SpanList a, b;
+    int spans = 0;
+    for (int r = 0; r < 3000; ++r) {
+      const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
+      const RayD ray{o, Vec3{u(rng), u(rng), u(rng)} * 2 - o, 0, kInf};
+      eval.all_spans(with->tree, ray, a);
+      eval.all_spans(without->tree, ray, b);
+      ASSERT_EQ(a.size(), b.size()) << "trial " << trial << " ray " << r;
+      for (size_t k = 0; k < a.size(); ++k) {
+        EXPECT_NEAR(a[k].t_in, b[k].t_in, 1e-12 * (1 + std::fabs(b[k].t_in)));
+        EXPECT_NEAR(a[k].t_out, b[k].t_out, 1e-12 * (1 + std::fabs(b[k].t_out)));
+      }
+      spans += static_cast<int>(a.size());
+      Span ha, hb;
+      const bool fa = eval.first_hit(with->tree, ray, ha), fb = eval.first_hit(without->tree, ray, hb);
+      ASSERT_EQ(fa, fb);
+      if (fa) EXPECT_NEAR(ha.t_in, hb.t_in, 1e-12 * (1 + std::fabs(hb.t_in)));
+    }
+    EXPECT_GT(spans, 500);
+  }
+}
+
+}  // namespace
+}  // namespace raycast
