@@ -296,7 +296,9 @@ TEST(UnionBvh, SameSpansAsScanningEveryChild) {
       Span ha, hb;
       const bool fa = eval.first_hit(with->tree, ray, ha), fb = eval.first_hit(without->tree, ray, hb);
       ASSERT_EQ(fa, fb);
-      if (fa) EXPECT_NEAR(ha.t_in, hb.t_in, 1e-12 * (1 + std::fabs(hb.t_in)));
+      if (fa) {
+        EXPECT_NEAR(ha.t_in, hb.t_in, 1e-12 * (1 + std::fabs(hb.t_in)));
+      }
     }
     EXPECT_GT(spans, 500);
   }
