@@ -17,8 +17,29 @@ struct UsageError : std::runtime_error {
 /// Parses "X,Y,Z" into a finite vector; throws UsageError naming the flag.
 Vec3 parse_vec3(const std::string& text, const std::string& flag);
 
+/// The output file a command writes when -o is left out: the scene's name
+/// with `extension` (".png"), in the current directory; `fallback` for stdin.
+std::string default_output(const std::string& scene, const std::string& extension,
+                           const std::string& fallback);
+
 /// Loads the scene named on the command line ("-" reads standard input).
 Scene load_scene(const std::string& path);
+
+/// Parses WIDTHxHEIGHT (positive integers); throws UsageError naming --size.
+void parse_size(const std::string& text, int& width, int& height);
+
+/// The view flags shared by render and edges.
+struct CameraFlags {
+  std::string camera;      // --camera EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z (OpenSCAD's)
+  std::string projection;  // --projection perspective|ortho ("" = as the camera says)
+  double fov = 0;          // --fov DEG (0 = as the camera says)
+};
+/// Checks --projection and --fov; throws UsageError. Call it before loading
+/// the scene, so that bad usage is reported first.
+void check_camera_flags(const CameraFlags& flags);
+/// The view: --camera, else the scene's camera, else automatic_camera();
+/// --projection and --fov adjust whichever it is. Throws UsageError.
+Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags);
 
 /// Set by SIGINT/SIGTERM; long jobs poll it and stop with "interrupted".
 extern std::atomic<bool> g_interrupted;
@@ -28,5 +49,6 @@ void add_query_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_mass_command(CLI::App& app);
+void add_edges_command(CLI::App& app);
 
 }  // namespace raycast::cli

@@ -23,14 +23,6 @@ struct RenderCliOptions {
   bool verbose = false, json = false, quiet = false;
 };
 
-std::string default_output(const std::string& scene) {
-  if (scene == "-") return "out.png";
-  std::string base = scene.substr(scene.find_last_of('/') + 1);
-  const size_t dot = base.find_last_of('.');
-  if (dot != std::string::npos && dot > 0) base.resize(dot);
-  return base + ".png";
-}
-
 void run_render(const RenderCliOptions& opt) {
   RenderOptions ro;
   parse_size(opt.size, ro.width, ro.height);
@@ -74,7 +66,7 @@ void run_render(const RenderCliOptions& opt) {
   const RenderResult result = render(scene, ro);
   if (progress_bar) fmt::print(stderr, "\r{:<50}\r", "");
 
-  const std::string output = opt.output.empty() ? default_output(opt.scene) : opt.output;
+  const std::string output = opt.output.empty() ? default_output(opt.scene, ".png", "out.png") : opt.output;
   write_color_png(output, result);
   double depth_scale = 0;
   if (!opt.depth.empty()) depth_scale = write_depth(opt.depth, result);

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "raycast/render.hpp"
 
 namespace raycast::cli {
 
@@ -46,12 +48,96 @@ Vec3 parse_vec3(const std::string& text, const std::string& flag) {
   return {v[0], v[1], v[2]};
 }
 
+std::string default_output(const std::string& scene, const std::string& extension,
+                           const std::string& fallback) {
+  if (scene == "-") return fallback;
+  std::string base = scene.substr(scene.find_last_of('/') + 1);
+  const size_t dot = base.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) base.resize(dot);
+  return base + extension;
+}
+
 Scene load_scene(const std::string& path) {
   if (path == "-") {
     std::string text{std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()};
     return Scene::from_string(text, "<stdin>");
   }
   return Scene::load_file(path);
+}
+
+void parse_size(const std::string& text, int& w, int& h) {
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  auto [mid, e1] = std::from_chars(begin, end, w);
+  bool ok = e1 == std::errc() && mid != end && *mid == 'x';
+  if (ok) {
+    auto [last, e2] = std::from_chars(mid + 1, end, h);
+    ok = e2 == std::errc() && last == end;
+  }
+  if (!ok || w <= 0 || h <= 0)
+    throw UsageError(fmt::format("--size: expected WIDTHxHEIGHT, found '{}'", text));
+}
+
+namespace {
+
+// OpenSCAD's --camera=EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z.
+void parse_camera(const std::string& text, Camera& c) {
+  std::vector<double> v;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string part = text.substr(pos, comma - pos);
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || !std::isfinite(x))
+      throw UsageError(fmt::format(
+          "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
+    v.push_back(x);
+    pos = comma + 1;
+  }
+  if (v.size() == 7)
+    throw UsageError(
+        "--camera: OpenSCAD's gimbal form (7 numbers) is not supported; give EYE,CENTER (6 numbers)");
+  if (v.size() != 6)
+    throw UsageError(fmt::format(
+        "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found {}", v.size()));
+  c.eye = {v[0], v[1], v[2]};
+  c.center = {v[3], v[4], v[5]};
+  if (!(dot(c.center - c.eye, c.center - c.eye) > 0))
+    throw UsageError("--camera: the eye and the centre must differ");
+  // Z up, unless the view is straight up or down.
+  c.up = length(cross(c.center - c.eye, Vec3{0, 0, 1})) > 1e-9 * length(c.center - c.eye) ? Vec3{0, 0, 1}
+                                                                                          : Vec3{0, 1, 0};
+}
+
+}  // namespace
+
+void check_camera_flags(const CameraFlags& flags) {
+  if (flags.projection != "" && flags.projection != "perspective" && flags.projection != "ortho")
+    throw UsageError("--projection: expected perspective or ortho");
+  if (flags.fov != 0 && !(flags.fov > 0 && flags.fov < 180))
+    throw UsageError("--fov: expected an angle between 0 and 180");
+}
+
+Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags) {
+  check_camera_flags(flags);
+  const bool ortho_flag = flags.projection == "ortho";
+  Camera cam = scene.camera().present && flags.camera.empty()
+                   ? scene.camera()
+                   : automatic_camera(scene, aspect, ortho_flag, flags.fov > 0 ? flags.fov : 45);
+  if (!flags.camera.empty()) {
+    parse_camera(flags.camera, cam);
+    if (flags.projection.empty()) cam.orthographic = false;
+    // An orthographic view keeps the height that frames the model.
+  }
+  if (!flags.projection.empty()) cam.orthographic = ortho_flag;
+  if (flags.fov > 0) cam.fov = flags.fov;
+  return cam;
 }
 
 }  // namespace raycast::cli
@@ -64,6 +150,7 @@ int main(int argc, char** argv) {
   cli::add_query_command(app);
   cli::add_info_command(app);
   cli::add_render_command(app);
+  cli::add_edges_command(app);
   cli::add_mass_command(app);
   struct sigaction action {};
   action.sa_handler = cli::on_signal;

@@ -4,6 +4,7 @@
 // elliptic arcs; optionally the hidden edges too.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -34,10 +35,13 @@ struct EdgeOptions {
   /// The view. Unset: the scene's camera(...), or else automatic_camera().
   std::optional<Camera> camera;
   EdgeMethod method = EdgeMethod::kCoherent;
-  /// Coherent: the spacing of the sparse grid, in pixels. Features that fit
-  /// between grid samples without touching an edge that does cross the grid
-  /// can be missed, so keep it below the smallest feature of interest.
-  int step = 8;
+  /// Coherent: the spacing of the sparse grid, in pixels; 0 chooses
+  /// max(8, max(width, height) / 128), so that the grid has a bounded
+  /// number of rays and only the edges' rays grow with the resolution.
+  /// Features that fit between grid samples without touching an edge that
+  /// does cross the grid can be missed, so keep it below the smallest
+  /// feature of interest.
+  int step = 0;
   /// Follow the edges to sub-pixel accuracy and fit lines and arcs (for
   /// SVG). false: only the raster (no extra rays across the edges).
   bool vector = true;
@@ -45,18 +49,26 @@ struct EdgeOptions {
   /// each ray, not only the first). Vector output only; the raster stays
   /// the visible edges.
   bool hidden = false;
-  /// Neighbours on the same face whose normals differ by more than this
-  /// (degrees) see a fold of the surface (a crease or a self-occlusion).
+  /// Polygons of one polyhedron whose normals differ by less than this
+  /// (degrees) are facets of a tessellated smooth surface: no edge between
+  /// them. Faces of other primitives always make an edge where they meet,
+  /// unless they are coplanar (flush blocks of a union).
   double crease_degrees = 20;
-  /// Neighbours on the same face whose depths differ by more than this
+  /// On one smooth face, neighbours whose depths differ by more than this
   /// fraction of the distance (perspective) or of the view height
-  /// (orthographic) see a jump in depth.
-  double depth_jump = 0.05;
+  /// (orthographic), beyond what the face's slope explains, see the face
+  /// hide a part of itself (a torus's inner outline).
+  double depth_jump = 0.01;
   /// Fitted lines and arcs stay this close to the followed edge (pixels).
   double tolerance = 0.5;
   /// Binary-search steps across each edge crossing: accuracy 2^-(steps+1) px.
   int refine_steps = 6;
   int threads = 0;  // 0: all cores
+  /// When set and it becomes true, the work stops at the next batch of rays
+  /// and throws raycast::Error("interrupted").
+  const std::atomic<bool>* cancel = nullptr;
+  /// The largest width or height accepted.
+  int max_side = 16384;
 };
 
 /// A fitted piece of edge: a straight segment or an elliptic arc.
@@ -90,6 +102,7 @@ struct EdgeStats {
   uint64_t refine_rays = 0;  // the binary searches across the edges (vector output)
   uint64_t edge_pixels = 0;  // pixels set in the raster
   uint64_t crossings = 0;    // neighbour pairs that see different surfaces (all layers)
+  int step = 0;              // coherent: the sparse grid's spacing used
   double seconds = 0;
 };
 

@@ -13,14 +13,18 @@
 //  3. Vector output: each differing pair is located to sub-pixel accuracy by
 //     a binary search along the segment between the two pixel centres, the
 //     points are chained through the cells into polylines (junctions where
-//     three or more edges meet), and the chains are fitted with lines and
-//     elliptic arcs (render/edges_fit).
+//     three or more edges meet), the chains are fitted with lines and
+//     elliptic arcs (render/edges_fit), and pieces that continue each other
+//     through a junction (a line running on behind a corner, the two halves
+//     of a rim) are joined.
 //
 // "Differ" compares the surfaces along the two rays layer by layer (the
 // first hit only, or with hidden edges every crossing of the solid's
-// surface): another primitive or face, or on the same face a fold (normals
-// more than crease_degrees apart) or a jump in depth. Coplanar faces of
-// different primitives (flush blocks of a union) count as one surface.
+// surface): another primitive or face is an edge, except coplanar faces of
+// different primitives (flush blocks of a union) and polygons of one
+// polyhedron meeting at less than the crease angle (a tessellated curved
+// surface). A smooth face has no creases, so on one face an edge is a jump
+// in depth (the face hiding a part of itself).
 //
 // Every sample depends only on its pixel, and each phase casts its rays as
 // a sorted batch spread over threads, so the result (rays counted included)
@@ -31,6 +35,7 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -38,6 +43,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <unordered_map>
 
 #include "raycast/render.hpp"
 #include "render/camera_rays.hpp"
@@ -51,6 +57,12 @@ namespace {
 constexpr uint32_t kInside = 0xfffffffeu;  // the ray starts inside the solid
 constexpr size_t kMaxLayers = 64;          // hidden edges: deeper crossings are ignored
 constexpr uint32_t kUnset = 0xffffffffu;
+constexpr int kGapReach = 2;       // cells searched around the end of a followed edge
+constexpr int kJunctionReach = 2;  // junction cells this close (in cells) are one junction
+// Pixels: element ends this close to a junction may be joined through it.
+// A line meeting an arc tangentially leaves the junction's cells spread
+// along the tangent, a few pixels from where the curves really meet.
+constexpr double kJoinReach = 6;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // One crossing of the solid's surface along a sample ray.
@@ -59,6 +71,7 @@ struct Layer {
   uint32_t face = 0;  // for a mesh the polygon, not the triangle: a quad is one face
   float t = 0;
   float n[3] = {0, 0, 0};  // unit; against the ray at an entry, along it at an exit
+  float slope = 0;         // tan of the angle between the ray and the normal: depth change per unit across
   double plane = kNaN;     // n·p on a planar face, NaN on a curved one
 };
 
@@ -103,25 +116,19 @@ struct Crossing {
   uint8_t layer;       // the first layer where they differ (1: visible)
   bool third = false;  // a third surface lies between the two pixels (near a junction)
   ImagePoint pos;
+  uint64_t surfaces = 0;  // the two faces it separates (at that layer), in either order
 };
 
 // A followed edge between junctions (or image borders, or dead ends).
 struct Chain {
   std::vector<ImagePoint> points;
   bool closed = false, hidden = false, live = true;
-  int j0 = -1, j1 = -1;                      // junctions at the start and the end
-  std::vector<std::pair<int, int>> through;  // (junction, point index) it was merged across
-  std::vector<edges::Piece> pieces;
+  int j0 = -1, j1 = -1;  // junctions at the start and the end
 };
 
-struct JunctionEnd {
-  int chain;
-  int end;  // 0: the chain's start, 1: its end
-};
-
+// Where three or more edges meet (or a visible edge goes behind a surface).
 struct Junction {
   ImagePoint pos;
-  std::vector<JunctionEnd> ends;
 };
 
 class EdgeFinder {
@@ -133,8 +140,13 @@ class EdgeFinder {
         rays_(camera_, options.width, options.height),
         w_(options.width),
         h_(options.height),
-        arena_(options.threads > 0 ? options.threads : tbb::info::default_concurrency()) {
+        arena_(options.threads > 0 ? options.threads : tbb::info::default_concurrency()),
+        step_(options.step > 0 ? options.step : std::max(8, std::max(w_, h_) / 128)) {
     cos_crease_ = std::cos(o_.crease_degrees * std::numbers::pi / 180);
+    for (const Primitive& p : scene_.tree.primitives) mesh_.push_back(p.type == PrimitiveType::kMesh);
+    // The width of a pixel at unit distance (perspective) or in world units (orthographic).
+    pixel_size_ =
+        camera_.orthographic ? camera_.height / h_ : 2 * std::tan(camera_.fov * std::numbers::pi / 360) / h_;
     const Box b = bounded_part(scene_);
     plane_tol_ = 1e-7 * (length(b.size()) + length(b.center())) + 1e-300;
   }
@@ -171,17 +183,32 @@ class EdgeFinder {
     }
     for (const Caster& c : casters_) d.stats.rays += c.rays;
     d.stats.pixels = pixels;
+    d.stats.step = o_.method == EdgeMethod::kCoherent ? step_ : 1;
     d.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return d;
   }
 
  private:
+  // The centre of pixel p (row-major index) in image coordinates.
+  double pixel_x(size_t p) const { return static_cast<double>(p % static_cast<size_t>(w_)) + 0.5; }
+  double pixel_y(size_t p) const {
+    const size_t row = p / static_cast<size_t>(w_);
+    return static_cast<double>(row) + 0.5;
+  }
   static Camera pick_camera(const Scene& scene, const EdgeOptions& o) {
     if (o.width <= 0 || o.height <= 0 || o.width > o.max_side || o.height > o.max_side)
       throw Error(fmt::format("image size {}x{} is outside 1x1 .. {}x{} (raise the limit with --max-size)",
                               o.width, o.height, o.max_side, o.max_side));
-    if (o.step < 1 || o.step > 4096)
-      throw Error(fmt::format("edge grid step must be 1 to 4096, not {}", o.step));
+    // About 8 bytes a pixel for the coherent method's maps, and 50 more
+    // (a stored sample) per pixel for the per-pixel method: refuse what
+    // cannot fit rather than fail half-way.
+    const double bytes = (o.method == EdgeMethod::kPerPixel ? 60.0 : 8.0) * o.width * o.height;
+    const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0 && bytes > 0.8 * static_cast<double>(pages) * page)
+      throw Error(fmt::format("image size {}x{} needs about {:.1f} GiB, more than this machine's memory",
+                              o.width, o.height, bytes / (1u << 30)));
+    if (o.step < 0 || o.step > 4096)
+      throw Error(fmt::format("edge grid step must be 0 (automatic) to 4096, not {}", o.step));
     if (o.refine_steps < 0 || o.refine_steps > 40) throw Error("edge refinement steps must be 0 to 40");
     if (!(o.tolerance > 0) || !(o.crease_degrees > 0 && o.crease_degrees <= 180) || !(o.depth_jump > 0))
       throw Error("edge tolerance, crease angle and depth jump must be positive");
@@ -212,6 +239,8 @@ class EdgeFinder {
     l.n[0] = static_cast<float>(n.x);
     l.n[1] = static_cast<float>(n.y);
     l.n[2] = static_cast<float>(n.z);
+    const double c = std::fabs(dot(n, d));
+    l.slope = static_cast<float>(std::min(1e6, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-6)));
     if (planar_face(prim.type, ref.face)) l.plane = dot(n, p);
     out.push_back(l);
   }
@@ -267,7 +296,7 @@ class EdgeFinder {
         Caster& caster = casters_.local();
         for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
           const size_t p = pixels[i];
-          cast(caster, static_cast<double>(p % w_) + 0.5, static_cast<double>(p / w_) + 0.5, caster.layers);
+          cast(caster, pixel_x(p), pixel_y(p), caster.layers);
           counts[i] = static_cast<uint32_t>(caster.layers.size());
           chunk_layers[c].insert(chunk_layers[c].end(), caster.layers.begin(), caster.layers.end());
         }
@@ -288,15 +317,28 @@ class EdgeFinder {
 
   // ---- The test between neighbours ----------------------------------------
 
+  // A smooth face has no creases, so on one face an edge is a jump in
+  // depth (the face hiding a part of itself: a torus's inner outline)
+  // beyond what the face's slope explains. Near an outline the depth grows
+  // like the square root of the distance, so a secant between neighbours is
+  // up to twice the slope at the flatter of the two points; three leaves a
+  // margin.
+  bool depth_jump(const Layer& a, const Layer& b) const {
+    const double near = std::min(a.t, b.t);
+    const double scale = camera_.orthographic ? camera_.height : near;
+    const double across = camera_.orthographic ? pixel_size_ : pixel_size_ * near;
+    const double expected = 3 * across * std::min(a.slope, b.slope);
+    return std::fabs(a.t - b.t) > o_.depth_jump * scale + expected;
+  }
+
   bool layers_differ(const Layer& a, const Layer& b) const {
+    if (a.primitive == kInside || b.primitive == kInside) return a.primitive != b.primitive;
+    if (a.primitive == b.primitive && a.face == b.face) return depth_jump(a, b);
     const double c = static_cast<double>(a.n[0]) * b.n[0] + static_cast<double>(a.n[1]) * b.n[1] +
                      static_cast<double>(a.n[2]) * b.n[2];
-    if (a.primitive == b.primitive && a.face == b.face) {
-      if (a.primitive == kInside) return false;
-      if (c < cos_crease_) return true;
-      const double scale = camera_.orthographic ? camera_.height : std::min(a.t, b.t);
-      return std::fabs(a.t - b.t) > o_.depth_jump * scale;
-    }
+    // Polygons of one polyhedron meeting at less than the crease angle are
+    // facets of a tessellated smooth surface, not edges.
+    if (a.primitive == b.primitive && mesh_[a.primitive] && c >= cos_crease_) return depth_jump(a, b);
     // Flush faces of different primitives are one face of the solid.
     const bool coplanar = !std::isnan(a.plane) && !std::isnan(b.plane) && c > 1 - 1e-6 &&
                           std::fabs(a.plane - b.plane) <= plane_tol_;
@@ -334,7 +376,7 @@ class EdgeFinder {
   }
 
   void seed() {
-    const std::vector<int> xs = grid_coordinates(w_, o_.step), ys = grid_coordinates(h_, o_.step);
+    const std::vector<int> xs = grid_coordinates(w_, step_), ys = grid_coordinates(h_, step_);
     std::vector<size_t> need;
     for (int y : ys)
       for (int x : xs) need.push_back(pix(x, y));
@@ -416,10 +458,19 @@ class EdgeFinder {
       for (size_t c : current) {
         const int cx = static_cast<int>(c % (w_ - 1)), cy = static_cast<int>(c / (w_ - 1));
         const size_t p00 = pix(cx, cy), p10 = p00 + 1, p01 = p00 + w_, p11 = p01 + 1;
-        mark_pair(false, p00, pixel_difference(p00, p10));
-        mark_pair(false, p01, pixel_difference(p01, p11));
-        mark_pair(true, p00, pixel_difference(p00, p01));
-        mark_pair(true, p10, pixel_difference(p10, p11));
+        const int sides[4] = {pixel_difference(p00, p10), pixel_difference(p01, p11),
+                              pixel_difference(p00, p01), pixel_difference(p10, p11)};
+        mark_pair(false, p00, sides[0]);
+        mark_pair(false, p01, sides[1]);
+        mark_pair(true, p00, sides[2]);
+        mark_pair(true, p10, sides[3]);
+        // An edge that ends inside a cell is a depth jump fading out (where
+        // a face's outline in front of itself ends) or an edge that slips
+        // between pixel centres: look around it, where the edge may go on
+        // after a gap.
+        if ((sides[0] > 0) + (sides[1] > 0) + (sides[2] > 0) + (sides[3] > 0) == 1)
+          for (int dy = -kGapReach; dy <= kGapReach; ++dy)
+            for (int dx = -kGapReach; dx <= kGapReach; ++dx) push_cell(cx + dx, cy + dy);
       }
     }
   }
@@ -467,12 +518,27 @@ class EdgeFinder {
       const std::vector<uint8_t>& diff = vertical ? vdiff_ : hdiff_;
       for (size_t p = 0; p < diff.size(); ++p)
         if (diff[p] != 0) {
-          const double x = static_cast<double>(p % w_) + 0.5, y = static_cast<double>(p / w_) + 0.5;
+          const double x = pixel_x(p), y = pixel_y(p);
+          const size_t q = p + (vertical ? w_ : 1);
           out.push_back({static_cast<uint32_t>(p), vertical != 0, diff[p], false,
-                         vertical ? ImagePoint{x, y + 0.5} : ImagePoint{x + 0.5, y}});
+                         vertical ? ImagePoint{x, y + 0.5} : ImagePoint{x + 0.5, y},
+                         surface_pair(layers(p), layers(q), diff[p])});
         }
     }
     return out;
+  }
+
+  // Which two faces a crossing separates at its layer: an edge between
+  // other faces begins where this changes (a junction).
+  static uint64_t surface_pair(Layers a, Layers b, int layer) {
+    auto key = [&](Layers l) {
+      if (static_cast<size_t>(layer) > l.size()) return uint64_t{0xffffffffu};
+      const Layer& x = l[layer - 1];
+      return (static_cast<uint64_t>(x.primitive) << 20) ^ x.face;
+    };
+    const uint64_t ka = key(a), kb = key(b);
+    const uint64_t lo = std::min(ka, kb), hi = std::max(ka, kb);
+    return lo * 0x9E3779B97F4A7C15ull ^ (hi + 0x632BE59BD9B4E019ull);
   }
 
   // Roth's binary search across the edge: along the segment between the two
@@ -486,7 +552,7 @@ class EdgeFinder {
         Crossing& c = crossings[i];
         const size_t p = c.pair;
         const Layers lp = layers(p), lq = layers(p + (c.vertical ? w_ : 1));
-        const double x0 = static_cast<double>(p % w_) + 0.5, y0 = static_cast<double>(p / w_) + 0.5;
+        const double x0 = pixel_x(p), y0 = pixel_y(p);
         const double dx = c.vertical ? 0 : 1, dy = c.vertical ? 1 : 0;
         double lo = 0, hi = 1;
         std::vector<Layer>& m = caster.layers;
@@ -552,7 +618,8 @@ class EdgeFinder {
                           find_crossing(false, p00 + w_), find_crossing(true, p00)})
         if (s >= 0) sides[count++] = s;
       if (count < 2) continue;  // an edge ends inside this cell
-      if (count == 2 && (crossings[sides[0]].layer > 1) == (crossings[sides[1]].layer > 1)) {
+      if (count == 2 && (crossings[sides[0]].layer > 1) == (crossings[sides[1]].layer > 1) &&
+          crossings[sides[0]].surfaces == crossings[sides[1]].surfaces) {
         add_link(sides[0], sides[1]);
         add_link(sides[1], sides[0]);
         continue;
@@ -562,7 +629,7 @@ class EdgeFinder {
       junction_crossings.emplace_back(sides, sides + count);
       for (int i = 0; i < count; ++i) add_link(sides[i], -2 - k);
     }
-    // Junction cells that touch (8-neighbours) are one junction: three
+    // Junction cells within kJunctionReach are one junction: three
     // surfaces meeting rarely leave a single cell with all three.
     const int jn = static_cast<int>(junction_cells.size());
     std::vector<int> parent(jn);
@@ -574,8 +641,8 @@ class EdgeFinder {
     for (int i = 0; i < jn; ++i) {
       const int cx = static_cast<int>(junction_cells[i] % (w_ - 1)),
                 cy = static_cast<int>(junction_cells[i] / (w_ - 1));
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -kJunctionReach; dy <= kJunctionReach; ++dy)
+        for (int dx = -kJunctionReach; dx <= kJunctionReach; ++dx) {
           const int nx = cx + dx, ny = cy + dy;
           if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= w_ - 1 || ny >= h_ - 1) continue;
           const auto it = std::lower_bound(junction_cells.begin(), junction_cells.end(), cell(nx, ny));
@@ -674,12 +741,6 @@ class EdgeFinder {
     for (int c = 0; c < n; ++c)
       if (!visited[c]) walk(c, true);
     contract_short_chains(cells_in);
-    for (size_t i = 0; i < chains_.size(); ++i) {
-      const Chain& ch = chains_[i];
-      if (!ch.live) continue;
-      if (ch.j0 >= 0) junctions_[ch.j0].ends.push_back({static_cast<int>(i), 0});
-      if (ch.j1 >= 0) junctions_[ch.j1].ends.push_back({static_cast<int>(i), 1});
-    }
   }
 
   // A chain of a few points between two junctions is one junction seen
@@ -728,174 +789,209 @@ class EdgeFinder {
     return l;
   }
 
-  const edges::Piece& end_piece(const Chain& ch, int end) const {
-    return end == 0 ? ch.pieces.front() : ch.pieces.back();
-  }
-
-  // The points of a chain's end piece, running towards the end (to_end) or
-  // away from it.
-  std::vector<ImagePoint> end_points(const Chain& ch, int end, bool to_end) const {
-    const edges::Piece& p = end_piece(ch, end);
-    std::vector<ImagePoint> pts(ch.points.begin() + p.first, ch.points.begin() + p.last + 1);
-    if ((end == 0) == to_end) std::reverse(pts.begin(), pts.end());
-    return pts;
-  }
-
-  // Whether two chain ends at a junction continue each other (one line, or
-  // one ellipse, through the junction).
-  bool continues(const JunctionEnd& a, const JunctionEnd& b) const {
-    const Chain& ca = chains_[a.chain];
-    const Chain& cb = chains_[b.chain];
-    if (ca.hidden != cb.hidden || ca.closed || cb.closed || ca.pieces.empty() || cb.pieces.empty())
-      return false;
-    edges::Piece p;
-    if (a.chain == b.chain && ca.pieces.size() == 1) return edges::fit_arc(ca.points, true, limits(), p);
-    std::vector<ImagePoint> pts = end_points(ca, a.end, true);
-    const std::vector<ImagePoint> rest = end_points(cb, b.end, false);
-    pts.insert(pts.end(), rest.begin(), rest.end());
-    const bool lines = end_piece(ca, a.end).element.kind == EdgeElement::Kind::kLine &&
-                       end_piece(cb, b.end).element.kind == EdgeElement::Kind::kLine;
-    return lines ? edges::fit_segment(pts, limits(), p) : edges::fit_arc(pts, false, limits(), p);
-  }
-
-  void replace_end(int junction, JunctionEnd from, JunctionEnd to) {
-    if (junction < 0) return;
-    for (JunctionEnd& e : junctions_[junction].ends)
-      if (e.chain == from.chain && e.end == from.end) {
-        e = to;
-        return;
-      }
-  }
-
-  // Joins chain ends a and b at junction j into one chain (kept in a's slot).
-  void join(int j, JunctionEnd a, JunctionEnd b) {
-    auto& ends = junctions_[j].ends;
-    std::erase_if(ends, [&](const JunctionEnd& e) {
-      return (e.chain == a.chain && e.end == a.end) || (e.chain == b.chain && e.end == b.end);
-    });
-    Chain& ca = chains_[a.chain];
-    if (a.chain == b.chain) {  // both ends of one chain: it closes
-      ca.closed = true;
-      ca.through.push_back({j, 0});
-      ca.j0 = ca.j1 = -1;
-      ca.pieces = edges::fit_chain(ca.points, true, limits());
-      return;
-    }
-    Chain& cb = chains_[b.chain];
-    const int na = static_cast<int>(ca.points.size());
-    if (a.end == 0) {
-      std::reverse(ca.points.begin(), ca.points.end());
-      for (auto& t : ca.through) t.second = na - 1 - t.second;
-      std::swap(ca.j0, ca.j1);
-      replace_end(ca.j0, {a.chain, 1}, {a.chain, 0});
-    }
-    if (b.end == 1) {
-      std::reverse(cb.points.begin(), cb.points.end());
-      for (auto& t : cb.through) t.second = static_cast<int>(cb.points.size()) - 1 - t.second;
-      std::swap(cb.j0, cb.j1);
-    }
-    // ca now ends at j, cb starts at j.
-    ca.through.push_back({j, na});
-    for (const auto& t : cb.through) ca.through.push_back({t.first, t.second + na});
-    ca.points.insert(ca.points.end(), cb.points.begin(), cb.points.end());
-    ca.j1 = cb.j1;
-    replace_end(cb.j1, {b.chain, b.end == 1 ? 0 : 1}, {a.chain, 1});
-    cb.live = false;
-    cb.points.clear();
-    cb.through.clear();
-    ca.pieces = edges::fit_chain(ca.points, false, limits());
-  }
-
-  // The piece of a chain that holds point k.
-  const edges::Piece* piece_at(const Chain& ch, int k) const {
-    if (ch.pieces.size() == 1) return &ch.pieces.front();
-    for (const edges::Piece& p : ch.pieces) {
-      if (p.first <= p.last ? (k >= p.first && k <= p.last) : (k >= p.first || k <= p.last)) return &p;
-      if (p.last == static_cast<int>(ch.points.size()) && (k >= p.first || k == 0)) return &p;
-    }
-    return ch.pieces.empty() ? nullptr : &ch.pieces.front();
-  }
+  // A fitted piece with the points it was fitted to, for joining pieces
+  // across junctions.
+  struct Element {
+    edges::Piece piece;
+    std::vector<ImagePoint> points;
+    bool hidden = false, live = true;
+  };
 
   void fit_and_join() {
-    for (Chain& ch : chains_)
-      if (ch.live) ch.pieces = edges::fit_chain(ch.points, ch.closed, limits());
-    // Continuations through junctions: a line passing behind another
-    // surface's corner, or a rim split where a silhouette meets it.
-    for (size_t j = 0; j < junctions_.size(); ++j) {
-      for (bool joined = true; joined;) {
-        joined = false;
-        const auto ends = junctions_[j].ends;
-        for (size_t a = 0; a < ends.size() && !joined; ++a)
-          for (size_t b = a + 1; b < ends.size() && !joined; ++b)
-            if (continues(ends[a], ends[b])) {
-              join(static_cast<int>(j), ends[a], ends[b]);
-              joined = true;
-            }
+    // Fit each chain; a piece's points are the chain's (a closed chain's
+    // pieces may wrap around its start).
+    std::vector<std::array<int, 2>> chain_ends;  // per element: the junction at its start / end, or -1
+    for (const Chain& ch : chains_) {
+      if (!ch.live) continue;
+      const std::vector<edges::Piece> pieces = edges::fit_chain(ch.points, ch.closed, limits());
+      const int n = static_cast<int>(ch.points.size());
+      for (size_t k = 0; k < pieces.size(); ++k) {
+        Element e;
+        e.piece = pieces[k];
+        e.hidden = ch.hidden;
+        const int first = e.piece.first, last = e.piece.last;
+        if (ch.closed && pieces.size() == 1 && e.piece.element.closed()) {
+          e.points = ch.points;
+        } else {
+          for (int i = first;; i = (i + 1) % n) {
+            e.points.push_back(ch.points[i]);
+            if (i == last % n && (i != first || e.points.size() > 1)) break;
+          }
+        }
+        elements_.push_back(std::move(e));
+        chain_ends.push_back(
+            {!ch.closed && k == 0 ? ch.j0 : -1, !ch.closed && k + 1 == pieces.size() ? ch.j1 : -1});
       }
     }
-    // Junction points: the point nearest (in least squares) to the tangent
-    // lines of the pieces meeting there, held near the junction's cells by a
-    // weak pull so that lines meeting tangentially stay determined.
-    std::vector<std::vector<std::pair<int, int>>> through(junctions_.size());
-    for (size_t c = 0; c < chains_.size(); ++c)
-      if (chains_[c].live)
-        for (const auto& [j, k] : chains_[c].through) through[j].push_back({static_cast<int>(c), k});
+    snap_to_junctions(chain_ends);
+    join_at_junctions();
+  }
+
+  // Junction points: the point nearest (in least squares) to the tangent
+  // lines of the pieces that end there, held near the junction's cells by a
+  // weak pull so that lines meeting tangentially stay determined. The ends
+  // are then moved onto it.
+  void snap_to_junctions(const std::vector<std::array<int, 2>>& chain_ends) {
+    std::vector<std::vector<std::pair<int, int>>> incident(junctions_.size());
+    for (size_t e = 0; e < elements_.size(); ++e)
+      for (int end = 0; end < 2; ++end)
+        if (chain_ends[e][end] >= 0) incident[chain_ends[e][end]].push_back({static_cast<int>(e), end});
     for (size_t j = 0; j < junctions_.size(); ++j) {
+      if (incident[j].empty()) continue;
       Junction& jn = junctions_[j];
-      if (jn.ends.empty()) continue;
-      double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
-      auto add_tangent = [&](ImagePoint p, ImagePoint d) {
-        const double nx = -d.y, ny = d.x, c = nx * p.x + ny * p.y;
+      const double mu = 0.01;
+      double a11 = mu, a12 = 0, a22 = mu, b1 = mu * jn.pos.x, b2 = mu * jn.pos.y;
+      for (const auto& [e, end] : incident[j]) {
+        const edges::Piece& p = elements_[e].piece;
+        const ImagePoint at = end == 0 ? p.element.a : p.element.b;
+        const ImagePoint d = edges::piece_end_direction(p, end == 1);
+        const double nx = -d.y, ny = d.x, c = nx * at.x + ny * at.y;
         a11 += nx * nx;
         a12 += nx * ny;
         a22 += ny * ny;
         b1 += nx * c;
         b2 += ny * c;
-      };
-      for (const JunctionEnd& e : jn.ends) {
-        const Chain& ch = chains_[e.chain];
-        if (ch.pieces.empty()) continue;
-        const edges::Piece& p = end_piece(ch, e.end);
-        add_tangent(e.end == 0 ? p.element.a : p.element.b, edges::piece_end_direction(p, e.end == 1));
       }
-      for (const auto& [c, k] : through[j]) {
-        const edges::Piece* p = piece_at(chains_[c], k);
-        if (!p) continue;
-        if (p->element.kind == EdgeElement::Kind::kLine) {
-          add_tangent(p->line.point, p->line.dir);
-        } else {
-          double theta;
-          edges::ellipse_distance(p->ellipse, jn.pos, theta);
-          add_tangent(p->ellipse.at(theta), p->ellipse.tangent(theta));
-        }
-      }
-      const double mu = 0.01;
-      a11 += mu;
-      a22 += mu;
-      b1 += mu * jn.pos.x;
-      b2 += mu * jn.pos.y;
       const double det = a11 * a22 - a12 * a12;
       ImagePoint x{(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det};
       if (!(std::hypot(x.x - jn.pos.x, x.y - jn.pos.y) <= 2.5)) x = jn.pos;
       jn.pos = x;
-      for (const JunctionEnd& e : jn.ends) {
-        Chain& ch = chains_[e.chain];
-        if (ch.pieces.empty()) continue;
-        edges::move_piece_end(e.end == 0 ? ch.pieces.front() : ch.pieces.back(), e.end == 1, x);
+      for (const auto& [e, end] : incident[j]) edges::move_piece_end(elements_[e].piece, end == 1, x);
+    }
+  }
+
+  // The junction within reach of an image point, or -1: a look-up in
+  // buckets of the reach's size.
+  int64_t bucket_key(int64_t bx, int64_t by) const {
+    return by * (w_ / static_cast<int>(kJoinReach) + 3) + bx;
+  }
+
+  void bucket_junctions() {
+    for (size_t j = 0; j < junctions_.size(); ++j) {
+      const ImagePoint p = junctions_[j].pos;
+      buckets_[bucket_key(static_cast<int64_t>(std::floor(p.x / kJoinReach)),
+                          static_cast<int64_t>(std::floor(p.y / kJoinReach)))]
+          .push_back(static_cast<int>(j));
+    }
+  }
+
+  int junction_near(ImagePoint p) const {
+    int best = -1;
+    double best_d = kJoinReach;
+    const auto bx = static_cast<int64_t>(std::floor(p.x / kJoinReach));
+    const auto by = static_cast<int64_t>(std::floor(p.y / kJoinReach));
+    for (int64_t y = by - 1; y <= by + 1; ++y)
+      for (int64_t x = bx - 1; x <= bx + 1; ++x) {
+        const auto it = buckets_.find(bucket_key(x, y));
+        if (it == buckets_.end()) continue;
+        for (const int j : it->second) {
+          const double d = std::hypot(p.x - junctions_[j].pos.x, p.y - junctions_[j].pos.y);
+          if (d < best_d || (d == best_d && best >= 0 && j < best)) {
+            best_d = d;
+            best = j;
+          }
+        }
+      }
+    return best;
+  }
+
+  // Tries to make elements a and b (a's end `ea`, b's end `eb` near one
+  // junction) one element: a line running on behind a corner of another
+  // surface, a rim split where a silhouette meets it. The joined points
+  // must fit one line or one ellipse at the strict tolerance: true lines
+  // and conics fit far closer than that, unrelated pieces do not.
+  bool try_join(int a, int ea, int b, int eb, int far_a, int far_b) {
+    Element& A = elements_[a];
+    const EdgeElement::Kind kind = A.piece.element.kind;
+    edges::FitLimits strict = limits();
+    strict.tolerance = std::min(strict.tolerance, 0.15);
+    edges::Piece merged;
+    if (a == b) {  // both ends of one arc near one junction: a whole ellipse
+      if (kind != EdgeElement::Kind::kArc || A.piece.element.closed()) return false;
+      if (!edges::fit_arc(A.points, true, strict, merged)) return false;
+      A.piece = merged;
+      return true;
+    }
+    Element& B = elements_[b];
+    if (A.hidden != B.hidden || B.piece.element.kind != kind || A.piece.element.closed() ||
+        B.piece.element.closed())
+      return false;
+    // a runs into the junction, b runs out of it.
+    std::vector<ImagePoint> pts = A.points;
+    if (ea == 0) std::reverse(pts.begin(), pts.end());
+    const size_t na = pts.size();
+    pts.insert(pts.end(), B.points.begin(), B.points.end());
+    if (eb == 1) std::reverse(pts.begin() + static_cast<std::ptrdiff_t>(na), pts.end());
+    const ImagePoint start = ea == 0 ? A.piece.element.b : A.piece.element.a;
+    const ImagePoint end = eb == 0 ? B.piece.element.b : B.piece.element.a;
+    const bool closes = kind == EdgeElement::Kind::kArc && far_a >= 0 && far_a == far_b;
+    bool ok;
+    if (kind == EdgeElement::Kind::kLine)
+      ok = edges::fit_segment(pts, strict, merged);
+    else
+      ok =
+          (closes && edges::fit_arc(pts, true, strict, merged)) || edges::fit_arc(pts, false, strict, merged);
+    if (!ok) return false;
+    // The joined element keeps the outer ends (already at their junctions).
+    if (!merged.element.closed()) {
+      edges::move_piece_end(merged, false, start);
+      edges::move_piece_end(merged, true, end);
+    }
+    A.piece = merged;
+    A.points = std::move(pts);
+    B.live = false;
+    return true;
+  }
+
+  void join_at_junctions() {
+    bucket_junctions();
+    // Every open element end near a junction, listed by junction; entries
+    // go stale when their element is joined (checked through `at`).
+    std::vector<std::vector<std::pair<int, int>>> near(junctions_.size());
+    std::vector<std::array<int, 2>> at(elements_.size(), {-1, -1});
+    auto locate = [&](int e) {
+      const Element& el = elements_[e];
+      for (int end = 0; end < 2; ++end) {
+        at[e][end] = el.piece.element.closed()
+                         ? -1
+                         : junction_near(end == 0 ? el.piece.element.a : el.piece.element.b);
+        if (at[e][end] >= 0) near[at[e][end]].push_back({e, end});
+      }
+    };
+    for (size_t e = 0; e < elements_.size(); ++e) locate(static_cast<int>(e));
+    auto valid = [&](int j, const std::pair<int, int>& v) {
+      return elements_[v.first].live && at[v.first][v.second] == j;
+    };
+    for (bool any = true; any;) {
+      any = false;
+      for (size_t j = 0; j < near.size(); ++j) {
+        for (bool joined = true; joined;) {
+          joined = false;
+          std::erase_if(near[j], [&](const auto& v) { return !valid(static_cast<int>(j), v); });
+          const auto& list = near[j];
+          for (size_t x = 0; x < list.size() && !joined; ++x)
+            for (size_t y = x + 1; y < list.size() && !joined; ++y) {
+              const auto [a, ea] = list[x];
+              const auto [b, eb] = list[y];
+              if (a == b && ea == eb) continue;
+              joined = try_join(a, ea, b, eb, at[a][1 - ea], at[b][1 - eb]);
+              if (joined) locate(a);
+            }
+          any = any || joined;
+        }
       }
     }
   }
 
   void emit(EdgeDrawing& d) const {
-    for (const Chain& ch : chains_) {
-      if (!ch.live) continue;
-      d.polylines.push_back({ch.points, ch.closed, ch.hidden});
-      for (const edges::Piece& p : ch.pieces) {
-        EdgeElement e = p.element;
-        if (e.kind == EdgeElement::Kind::kLine && e.a.x == e.b.x && e.a.y == e.b.y) continue;  // a dot
-        e.hidden = ch.hidden;
-        d.elements.push_back(e);
-      }
+    for (const Chain& ch : chains_)
+      if (ch.live) d.polylines.push_back({ch.points, ch.closed, ch.hidden});
+    for (const Element& el : elements_) {
+      if (!el.live) continue;
+      EdgeElement e = el.piece.element;
+      if (e.kind == EdgeElement::Kind::kLine && e.a.x == e.b.x && e.a.y == e.b.y) continue;  // a dot
+      e.hidden = el.hidden;
+      d.elements.push_back(e);
     }
   }
 
@@ -904,8 +1000,10 @@ class EdgeFinder {
   Camera camera_;
   CameraRays rays_;
   int w_, h_;
-  double cos_crease_ = 0, plane_tol_ = 0;
+  double cos_crease_ = 0, plane_tol_ = 0, pixel_size_ = 0;
+  std::vector<uint8_t> mesh_;  // per primitive: a polyhedron
   tbb::task_arena arena_;
+  int step_;  // the sparse grid's spacing
   tbb::enumerable_thread_specific<Caster> casters_;
 
   std::vector<uint32_t> sample_of_;                     // per pixel: its sample, or kUnset
@@ -920,6 +1018,8 @@ class EdgeFinder {
   std::vector<uint32_t> h_ids_, v_ids_;  // crossings' pairs, sorted (h first, then v)
   std::vector<Chain> chains_;
   std::vector<Junction> junctions_;
+  std::vector<Element> elements_;
+  std::unordered_map<int64_t, std::vector<int>> buckets_;  // junctions by kJoinReach-sized square
 };
 
 }  // namespace

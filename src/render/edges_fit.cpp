@@ -147,6 +147,14 @@ int split_index(std::span<const ImagePoint> q, int i, int j) {
 
 // Segments the open chain q: split until each piece fits, then merge
 // neighbours that fit together.
+// Followed points are accurate to a few hundredths of a pixel, so a true
+// line or conic fits them far closer than the drawing tolerance. Splitting
+// first at this strict tolerance keeps a line that runs tangentially into an
+// arc (a silhouette into a rim) out of the arc; the loose tolerance then
+// only joins pieces of curves that are neither (intersection curves).
+constexpr double kStrict = 0.15;
+constexpr int kExactPoints = 10;  // a piece this long that fits strictly is a true line or conic
+
 std::vector<Piece> segment_open(std::span<const ImagePoint> q, const FitLimits& limits) {
   std::vector<Piece> out;
   const int m = static_cast<int>(q.size());
@@ -164,29 +172,30 @@ std::vector<Piece> segment_open(std::span<const ImagePoint> q, const FitLimits& 
     emit(p, 0, 0);
     return out;
   }
+  FitLimits strict = limits;
+  strict.tolerance = std::min(limits.tolerance, kStrict);
   // An explicit stack (a chain may be long and wiggly), left pieces first.
   std::vector<std::pair<int, int>> stack{{0, m - 1}};
   while (!stack.empty()) {
     const auto [i, j] = stack.back();
     stack.pop_back();
     Piece p, p2;
-    if (fit_segment(sub_span(i, j), limits, p)) {
+    if (fit_segment(sub_span(i, j), strict, p)) {
       emit(p, i, j);
       continue;
     }
-    if (j - i < 2) {  // two coincident points: a dot
-      p.element.a = p.element.b = q[i];
-      p.line = {q[i], {1, 0}, 0};
+    if (j - i < 2) {  // two coincident points, or two far apart: a line anyway
+      fit_segment(sub_span(i, j), FitLimits{1e300, limits.max_radius}, p);
       emit(p, i, j);
       continue;
     }
-    if (fit_arc(sub_span(i, j), false, limits, p)) {
+    if (fit_arc(sub_span(i, j), false, strict, p)) {
       emit(p, i, j);
       continue;
     }
     const int k = split_index(q, i, j);
     // A corner between two straight runs: split there and stop.
-    if (fit_segment(sub_span(i, k), limits, p) && fit_segment(sub_span(k, j), limits, p2)) {
+    if (fit_segment(sub_span(i, k), strict, p) && fit_segment(sub_span(k, j), strict, p2)) {
       emit(p, i, k);
       emit(p2, k, j);
       continue;
@@ -195,23 +204,38 @@ std::vector<Piece> segment_open(std::span<const ImagePoint> q, const FitLimits& 
     stack.push_back({i, k});
   }
   // Merge neighbours: pieces split by the farthest-point rule need not
-  // break where the curve does.
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (size_t n = 0; n + 1 < out.size(); ++n) {
-      const Piece& a = out[n];
-      const Piece& b = out[n + 1];
-      Piece merged;
-      const bool lines =
-          a.element.kind == EdgeElement::Kind::kLine && b.element.kind == EdgeElement::Kind::kLine;
-      const bool ok = lines ? fit_segment(sub_span(a.first, b.last), limits, merged)
-                            : fit_arc(sub_span(a.first, b.last), false, limits, merged);
-      if (!ok) continue;
-      merged.first = a.first;
-      merged.last = b.last;
-      out[n] = merged;
-      out.erase(out.begin() + static_cast<std::ptrdiff_t>(n) + 1);
-      changed = true;
+  // break where the curve does. First strictly, then loosely, where a long
+  // piece that fits strictly keeps its kind.
+  for (const bool loose : {false, true}) {
+    const FitLimits& lim = loose ? limits : strict;
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (size_t n = 0; n + 1 < out.size(); ++n) {
+        const Piece& a = out[n];
+        const Piece& b = out[n + 1];
+        const bool a_line = a.element.kind == EdgeElement::Kind::kLine;
+        const bool b_line = b.element.kind == EdgeElement::Kind::kLine;
+        bool as_line = a_line && b_line;
+        if (loose && a_line != b_line) {
+          const bool a_exact = a.last - a.first + 1 >= kExactPoints;
+          const bool b_exact = b.last - b.first + 1 >= kExactPoints;
+          if (a_exact && b_exact) continue;
+          // The short piece joins the long one, as the long one's kind.
+          as_line = (a.last - a.first >= b.last - b.first) ? a_line : b_line;
+        }
+        // A short line into a long arc (or the reverse) joins it only if
+        // the arc or line is true through it: a tangent line stays apart.
+        const FitLimits& kind_lim = a_line != b_line ? strict : lim;
+        Piece merged;
+        const bool ok = as_line ? fit_segment(sub_span(a.first, b.last), kind_lim, merged)
+                                : fit_arc(sub_span(a.first, b.last), false, kind_lim, merged);
+        if (!ok) continue;
+        merged.first = a.first;
+        merged.last = b.last;
+        out[n] = merged;
+        out.erase(out.begin() + static_cast<std::ptrdiff_t>(n) + 1);
+        changed = true;
+      }
     }
   }
   return out;
@@ -434,8 +458,10 @@ bool fit_arc(std::span<const ImagePoint> points, bool closed, const FitLimits& l
   // the fit would bridge blindly.
   double theta_prev = 0, theta_first = 0, total = 0;
   double forward = 0, backward = 0;
-  const double max_gap = 6.0 / r_max;   // radians: 6 px along the curve
-  const double max_back = 0.5 / r_max;  // half a pixel of backward motion
+  // Junctions leave gaps of a few pixels between the points of chains
+  // joined through them; more than that the fit would bridge blindly.
+  const double max_gap = 10;            // pixels between consecutive points
+  const double max_back = 0.5 / r_max;  // radians: under half a pixel of backward motion
   std::vector<double> steps;
   steps.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
@@ -445,7 +471,7 @@ bool fit_arc(std::span<const ImagePoint> points, bool closed, const FitLimits& l
       theta_first = theta;
     } else {
       const double step = std::remainder(theta - theta_prev, kTwoPi);
-      if (std::fabs(step) > max_gap) return false;
+      if (dist2(points[i], points[i - 1]) > max_gap || std::fabs(step) > kPi / 4) return false;
       steps.push_back(step);
       total += step;
       (step > 0 ? forward : backward) += std::fabs(step);
@@ -457,7 +483,9 @@ bool fit_arc(std::span<const ImagePoint> points, bool closed, const FitLimits& l
     if (step * sign < -max_back) return false;
   if (closed) {
     const double step = std::remainder(theta_first - theta_prev, kTwoPi);
-    if (step * sign < -max_back || std::fabs(step) > max_gap) return false;
+    if (step * sign < -max_back || dist2(points.front(), points.back()) > max_gap ||
+        std::fabs(step) > kPi / 4)
+      return false;
     total += step;
     if (std::fabs(std::fabs(total) - kTwoPi) > 0.5) return false;
     total = sign * kTwoPi;

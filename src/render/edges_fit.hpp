@@ -51,17 +51,19 @@ struct Piece {
 };
 
 struct FitLimits {
-  double tolerance = 0.5;    // pixels
-  double max_radius = 1e5;   // larger ellipses are not accepted as arcs (pixels)
+  double tolerance = 0.5;   // pixels
+  double max_radius = 1e5;  // larger ellipses are not accepted as arcs (pixels)
 };
 
 /// Splits a chain of edge points into lines and arcs, each within the
-/// tolerance of its points (Douglas and Peucker's split at the farthest
-/// point, then a merge of neighbours that fit one element together). A
-/// closed chain may come back as one closed ellipse; otherwise its points
-/// are taken as the open chain points[0..n-1], points[0] (the last piece
-/// ends at index n, meaning point 0). Corners between two lines are put at
-/// the intersection of the lines.
+/// tolerance of its points: Douglas and Peucker's split at the farthest
+/// point (Cartographica 10(2), 1973), first to a strict tolerance that only
+/// true lines and conics meet, then a merge of neighbours that fit one
+/// element together. A closed chain may come back as one closed ellipse
+/// (first 0, last n); otherwise it is opened at a point far from point 0 and
+/// its pieces' index ranges may wrap past the last point (first > last).
+/// Corners between two lines are put at the intersection of the lines, and a
+/// line running into an arc ends where the arc does.
 std::vector<Piece> fit_chain(std::span<const ImagePoint> points, bool closed, const FitLimits& limits);
 
 /// Tries to fit the points as one arc within the tolerance; the points must
