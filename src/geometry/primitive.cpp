@@ -72,7 +72,11 @@ void spans_from_breakpoints(Breakpoint* bp, int n, double t0, double t1, uint32_
   double prev_t = t0;
   SurfaceRef prev_ref{};
   auto piece = [&](double t, SurfaceRef ref) {
-    if (t > prev_t && inside(0.5 * (prev_t + t))) out.append({prev_t, t, prev_ref, ref}, tol);
+    // Not the midpoint: a symmetric setting can put a tangent (double) root,
+    // which makes no breakpoint, exactly there, where the value is 0. The
+    // golden-section point is as good anywhere else in the piece.
+    if (t > prev_t && inside(prev_t + 0.381966011250105 * (t - prev_t)))
+      out.append({prev_t, t, prev_ref, ref}, tol);
     prev_t = t;
     prev_ref = ref;
   };
@@ -181,7 +185,9 @@ void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const
   auto inside = [&](double t) {
     const Vec3 p = o + t * d;
     const double rho = r1 + k * p.z;
-    return p.z > 0 && p.z < h && p.x * p.x + p.y * p.y < rho * rho;
+    // Cap planes closed, like the block's faces: a ray lying in a face plane
+    // classifies the same way in every primitive.
+    return p.z >= 0 && p.z <= h && p.x * p.x + p.y * p.y < rho * rho;
   };
   spans_from_breakpoints(bp, n, t0, t1, id, inside, tol, out);
 }
@@ -206,7 +212,8 @@ void intersect_halfspace(const Primitive& prim, uint32_t id, const Vec3& o, cons
   const double denom = dot(n, d);
   const double level = dot(n, o) - offset;  // < 0 inside
   if (denom == 0) {
-    if (level < 0) out.append({t0, t1, {}, {}}, tol);
+    if (level <= 0)
+      out.append({t0, t1, {}, {}}, tol);  // in the plane counts as inside (closed, like the block)
     return;
   }
   const double t = -level / denom;
@@ -253,7 +260,7 @@ void intersect_quadric(const Primitive& prim, uint32_t id, const Vec3& o, const 
   }
   auto inside = [&](double t) {
     const Vec3 p = o + t * d;
-    return quadric_value(c, p) < 0 && strictly_inside(prim.local_box, p);
+    return quadric_value(c, p) < 0 && inside_closed(prim.local_box, p);
   };
   spans_from_breakpoints(bp, n, t0, t1, id, inside, tol, out);
 }
@@ -361,6 +368,9 @@ Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, ui
         const double* c = prim.p;
         n = {2 * c[0] * p.x + c[3] * p.y + c[4] * p.z + c[6], 2 * c[1] * p.y + c[3] * p.x + c[5] * p.z + c[7],
              2 * c[2] * p.z + c[4] * p.x + c[5] * p.y + c[8]};
+        // At a cone's apex the gradient vanishes: any unit vector will do
+        // (the caller orients it against the ray), never a zero one.
+        if (!(dot(n, n) > 0)) n = {0, 0, 1};
       } else {
         const int axis = static_cast<int>((face - 1) / 2);
         n = {0, 0, 0};

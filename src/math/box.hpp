@@ -46,6 +46,11 @@ inline bool strictly_inside(const Box& b, const Vec3& p) {
   return p.x > b.lo.x && p.x < b.hi.x && p.y > b.lo.y && p.y < b.hi.y && p.z > b.lo.z && p.z < b.hi.z;
 }
 
+/// True when p is in the closed box.
+inline bool inside_closed(const Box& b, const Vec3& p) {
+  return p.x >= b.lo.x && p.x <= b.hi.x && p.y >= b.lo.y && p.y <= b.hi.y && p.z >= b.lo.z && p.z <= b.hi.z;
+}
+
 inline Box intersect(const Box& a, const Box& b) { return {vmax(a.lo, b.lo), vmin(a.hi, b.hi)}; }
 inline Box merge(Box a, const Box& b) {
   a.extend(b);

@@ -320,6 +320,14 @@ class SceneBuilder {
     prim->world_box = prim->type == PrimitiveType::kSphere
                           ? sphere_box(*prim)
                           : transform_box(prim->xf.world_from_local, prim->local_box);
+    // Beyond ±1e100 squares overflow (a sphere of radius 1e200 has r² = inf):
+    // refuse instead of answering wrong.
+    if (prim->world_box.bounded() &&
+        std::max({std::fabs(prim->world_box.lo.x), std::fabs(prim->world_box.lo.y),
+                  std::fabs(prim->world_box.lo.z), std::fabs(prim->world_box.hi.x),
+                  std::fabs(prim->world_box.hi.y), std::fabs(prim->world_box.hi.z)}) > 1e100)
+      throw Error(n.loc,
+                  fmt::format("{}(): the primitive reaches beyond 1e100, too large to compute with", name));
     out_.tree.primitives.push_back(*prim);
     ++out_.stats.primitives[name];
     out_.primitive_info.push_back(PrimitiveInfo{name, node_path(p.ast_node), n.loc,

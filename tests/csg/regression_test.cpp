@@ -1,0 +1,71 @@
+// Bugs found by fuzzing (tests/fuzz/regressions/), each as a named test
+// with its literal scene and ray.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/scene_helpers.hpp"
+
+namespace raycast {
+namespace {
+
+using testing::cast;
+using testing::load_error;
+
+// fuzz_scene-huge-sphere-no-exit-surface: r² overflowed to inf and the ray
+// "left" the sphere at its box with no surface. Such sizes are refused.
+TEST(FuzzRegression, HugeSphereIsRefusedNotMisanswered) {
+  EXPECT_NE(load_error("union() { cube([1, 2, 3], center = true); sphere(r = 1e308); }").find("too large"),
+            std::string::npos);
+  const auto segs = cast("sphere(r = 1e90);", {-2e90, 0, 0}, {1, 0, 0});
+  ASSERT_EQ(segs.size(), 1u);
+  EXPECT_GE(segs[0].in.primitive, 0);
+  EXPECT_GE(segs[0].out.primitive, 0);
+}
+
+// fuzz_csg-quadric-apex-zero-normal: a ray entering at a quadric cone's
+// apex got a zero normal (the gradient vanishes there).
+TEST(FuzzRegression, QuadricApexHasAUnitNormal) {
+  const auto segs =
+      cast("quadric(coefficients = [1, -1, 1, 0, 0, 0, 0, 0, 0, 0], bounds = [[-1, -1, -1], [1, 1, 1]]);",
+           {0, 0, 0}, {0, 1, 0});
+  for (const Segment& s : segs) {
+    for (const SurfacePoint& e : {s.in, s.out}) {
+      if (e.primitive >= 0) EXPECT_NEAR(length(e.normal), 1, 1e-12);
+    }
+  }
+}
+
+// fuzz_csg-quadric-tangent-midpoint: the quadric's tangent (double) point
+// fell exactly at the middle of the box range, where the piece was
+// classified, so a ray inside everywhere else got no segment.
+TEST(FuzzRegression, QuadricTangentPointAtThePieceMidpoint) {
+  const std::string q =
+      "quadric(coefficients = [-0.5, -1, 0.5, 0, -0.5, 0, 0.5, 0, -0.5, 0], "
+      "bounds = [[-0.9375, -0.0625, -0.0625], [0.9375, 0.0625, 0.0625]]);";
+  const Vec3 o{-3.375, -1.75, -3.375}, d{1.6875, 0.875, 1.6875};
+  const auto segs = cast(q, o, d);
+  ASSERT_EQ(segs.size(), 1u);
+  // And as a subtracted operand it still removes what it covers.
+  const auto cut = cast("difference() { cube(0.1, center = true); " + q + " }", o, d);
+  EXPECT_TRUE(cut.empty());
+}
+
+// fuzz_csg-coplanar-face-phantom-span: a ray lying in the shared plane of a
+// block face and a cylinder cap. Both now count that plane as inside, so
+// the difference has nothing left where the cylinder cuts the block.
+TEST(FuzzRegression, RayInASharedFacePlane) {
+  const auto segs = cast("difference() { cube(3); cylinder(h = 2, r = 1); }", {-1, 0.5, 0}, {1, 0, 0});
+  ASSERT_EQ(segs.size(), 1u);
+  EXPECT_NEAR(segs[0].in.point.x, std::sqrt(0.75), 1e-12);
+  EXPECT_NEAR(segs[0].out.point.x, 3, 1e-12);
+  // fuzz_csg-coplanar-face-phantom-gap: a union with a thin cylinder's cap in
+  // the same plane as a block's face keeps no gap.
+  const auto u = cast("union() { cube([2, 2, 1]); translate([2, 1, 0]) cylinder(h = 0.5, r = 0.5); }",
+                      {-1, 1, 0}, {1, 0, 0});
+  ASSERT_EQ(u.size(), 1u);
+  EXPECT_NEAR(u[0].out.point.x, 2.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace raycast
