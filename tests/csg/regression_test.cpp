@@ -31,7 +31,8 @@ TEST(FuzzRegression, QuadricApexHasAUnitNormal) {
            {0, 0, 0}, {0, 1, 0});
   for (const Segment& s : segs) {
     for (const SurfacePoint& e : {s.in, s.out}) {
-      if (e.primitive >= 0) EXPECT_NEAR(length(e.normal), 1, 1e-12);
+      if (e.primitive < 0) continue;
+      EXPECT_NEAR(length(e.normal), 1, 1e-12);
     }
   }
 }
