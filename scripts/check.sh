@@ -2,7 +2,9 @@
 # The checks CI runs after the test suite (scripts/build.sh --test):
 #  1. an AddressSanitizer + UndefinedBehaviorSanitizer build running every test;
 #  2. clang-tidy (.clang-tidy) and cppcheck on the sources;
-#  3. each fuzz target for FUZZ_SECONDS seconds (default 60), when tests/fuzz exists.
+#  3. the fuzz targets: their corpora and regressions, then a fixed number of
+#     runs from a fixed seed each (tests/fuzz/run.sh --ci: the same result on
+#     every run of the same code, so CI cannot fail by luck).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -29,8 +31,6 @@ echo "== cppcheck"
 cppcheck --enable=warning,performance,portability --std=c++20 --inline-suppr -q --error-exitcode=1 \
   --suppress=missingReturn -Iinclude -Isrc src apps
 
-if [ -x tests/fuzz/run.sh ]; then
-  echo "== fuzzing, ${FUZZ_SECONDS:-60} s per target"
-  tests/fuzz/run.sh "${FUZZ_SECONDS:-60}"
-fi
+echo "== fuzzing (deterministic, bounded)"
+tests/fuzz/run.sh --ci
 echo "checks passed"

@@ -24,9 +24,10 @@ namespace raycast::fuzz {
 }
 
 /// Set (RAYCAST_FUZZ_SKIP_KNOWN=1, as tests/fuzz/run.sh does while fuzzing):
-/// do not stop at the bugs already filed (tests/fuzz/README.md), so that
+/// checks may step over bugs already filed but not fixed yet (each such
+/// filter marked "Known bug", with its reproducer in regressions/), so that
 /// fuzzing goes on to find new ones. Unset (replaying regressions): check
-/// everything.
+/// everything. One filter is active (bug 5 in README.md, in fuzz_csg.cpp).
 inline bool skip_known_bugs() {
   static const bool skip = std::getenv("RAYCAST_FUZZ_SKIP_KNOWN") != nullptr;
   return skip;
@@ -48,13 +49,6 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
   // An open polyhedron has no inside (`raycast info` warns): crossing parity
   // may leave a ray "inside" until the end of the mesh's box.
   const bool open_mesh = scene.stats().open_edges > 0;
-  // Known bug: a sphere of radius above ~1.3e154 overflows r² and loses its
-  // surfaces (see README.md); other primitives that large may do the same.
-  const Bounds b = scene.bounds();
-  double reach = 0;
-  for (int k = 0; k < 3 && !b.empty; ++k)
-    reach = std::fmax(reach, std::fmax(std::fabs(b.lo[k]), std::fabs(b.hi[k])));
-  const bool huge = std::isfinite(reach) && reach > 1e150 && skip_known_bugs();
   double prev_out = -INFINITY;
   for (size_t i = 0; i < segs.size(); ++i) {
     const Segment& s = segs[i];
@@ -70,7 +64,7 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
       const SurfacePoint& p = end == 0 ? s.in : s.out;
       if (p.primitive == -1) {
         // Not a surface: only where the ray starts or stops inside.
-        if (p.t != (end == 0 ? ray.t_min : ray.t_max) && !open_mesh && !huge)
+        if (p.t != (end == 0 ? ray.t_min : ray.t_max) && !open_mesh)
           fail(at + "end without a surface away from t_min/t_max", ray, text);
         continue;
       }
@@ -78,10 +72,7 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
       (void)scene.face_name(p.primitive, p.face);
       if (!std::isfinite(p.t)) fail(at + "surface at infinite t", ray, text);
       const double n = length(p.normal);
-      // Known bug: a zero normal where the surface's gradient vanishes (a
-      // quadric cone's apex).
-      const bool known_zero = n == 0 && skip_known_bugs();
-      if (!(std::fabs(n - 1) < 1e-9) && !known_zero) fail(at + "normal not unit", ray, text);
+      if (!(std::fabs(n - 1) < 1e-9)) fail(at + "normal not unit", ray, text);
       const double along = dot(p.normal, ray.dir) / dlen;
       if (end == 0 ? along > 1e-12 : along < -1e-12) fail(at + "normal oriented against its role", ray, text);
       const Vec3 q = ray.origin + p.t * ray.dir;
@@ -92,17 +83,31 @@ inline void check_segments(const Scene& scene, const Ray& ray, const std::vector
 }
 
 /// first_hit agrees with the first segment.
-inline void check_first_hit(const Ray& ray, const Hit& hit, const std::vector<Segment>& segs,
+/// `extent` is the model's size: crossings are computed to a precision
+/// relative to it, not only to the ray's origin.
+inline void check_first_hit(const Ray& ray, const Hit& hit, const std::vector<Segment>& segs, double extent,
                             const std::string& text) {
   if (hit.hit != !segs.empty())
     fail(hit.hit ? "first_hit hits, segments empty" : "first_hit misses", ray, text);
   if (!hit.hit) return;
   const SurfacePoint& a = hit.surface;
-  const SurfacePoint& b = segs[0].in;
   if (std::isnan(a.t)) fail("first_hit: NaN t", ray, text);
-  const double tol = 1e-9 * (t_scale(ray, 0) + std::fabs(b.t));
-  if (!(std::fabs(a.t - b.t) <= tol)) fail("first_hit t differs from the first segment's t_in", ray, text);
-  if ((a.primitive == -1) != (b.primitive == -1)) fail("first_hit: inside-start differs", ray, text);
+  // The first segment's entry, or that of a later one when all before it are
+  // slivers at the tolerance's scale (a ray grazing a cone's apex): the two
+  // modes clip to different ranges, so such a sliver may round away in one.
+  const double scale = t_scale(ray, extent);
+  for (const Segment& s : segs) {
+    const double tol = 1e-9 * (scale + std::fabs(s.in.t));
+    if (std::fabs(a.t - s.in.t) <= tol) {
+      if ((a.primitive == -1) != (s.in.primitive == -1)) fail("first_hit: inside-start differs", ray, text);
+      return;
+    }
+    if (s.out.t - s.in.t > 1e-6 * (scale + std::fabs(s.in.t))) break;
+  }
+  char what[160];
+  std::snprintf(what, sizeof what, "first_hit t = %.17g differs from the first segment's t_in = %.17g", a.t,
+                segs[0].in.t);
+  fail(what, ray, text);
 }
 
 }  // namespace raycast::fuzz

@@ -225,13 +225,26 @@ void clip(const Box& box, const Ray& ray, double& t0, double& t1) {
   }
 }
 
+// Known bug 5 (README.md): a ray lying in a face plane counts as inside
+// every block whose face it lies in (closed faces), so two solids that only
+// touch along that plane intersect in a phantom span. True when the ray is
+// parallel to a coordinate plane of some primitive's local frame.
+bool parallel_to_a_local_plane(const CsgTree& tree, const Ray& ray) {
+  for (const Primitive& prim : tree.primitives) {
+    const Vec3 o = prim.xf.local_from_world.point(ray.origin);
+    const Vec3 d = prim.xf.local_from_world.point(ray.origin + ray.dir) - o;
+    if (d.x == 0 || d.y == 0 || d.z == 0) return true;
+  }
+  return false;
+}
+
 void check_ray(const Scene& scene, const Ray& ray, const Box& region, const std::string& text) {
   const CsgTree& tree = scene.impl().tree;
   const std::vector<Segment> segs = scene.segments(ray);
   check_segments(scene, ray, segs, text);
-  check_first_hit(ray, scene.first_hit(ray), segs, text);
-
   const double extent = length(region.hi - region.lo);
+  check_first_hit(ray, scene.first_hit(ray), segs, extent, text);
+
   const double scale = t_scale(ray, extent);  // the model's size in units of t
   std::vector<double> ts;
   double t0, t1;
@@ -275,6 +288,7 @@ void check_ray(const Scene& scene, const Ray& ray, const Box& region, const std:
       boundary = classify(tree, p + e) != truth;
     }
     if (boundary) continue;
+    if (skip_known_bugs() && parallel_to_a_local_plane(tree, ray)) continue;
     char what[160];
     std::snprintf(what, sizeof what, "segments say %s at t = %.17g, the inside test says %s",
                   in_spans ? "inside" : "outside", t, truth ? "inside" : "outside");

@@ -42,13 +42,16 @@ void check_scene(const Scene& scene, const std::string& text) {
   (void)scene.stats();
   for (int i = 0; i < scene.primitive_count(); ++i) (void)scene.primitive(i);
   const std::vector<Ray> rays = fixed_rays(scene);
+  const Bounds b = scene.bounds();
+  double extent = b.empty ? 0 : length(b.hi - b.lo);
+  if (!std::isfinite(extent)) extent = 0;
   std::vector<Hit> hits(rays.size());
   std::vector<std::vector<Segment>> all;
   for (size_t i = 0; i < rays.size(); ++i) {
     const std::vector<Segment> segs = scene.segments(rays[i]);
     check_segments(scene, rays[i], segs, text);
     hits[i] = scene.first_hit(rays[i]);
-    check_first_hit(rays[i], hits[i], segs, text);
+    check_first_hit(rays[i], hits[i], segs, extent, text);
     all.push_back(segs);
   }
   // The batch queries give the same answers, bit for bit.

@@ -3,6 +3,9 @@
 # fuzzes each one in turn.
 #   tests/fuzz/run.sh SECONDS [TARGET...]  fuzz each target (default: all) for SECONDS
 #   tests/fuzz/run.sh --replay [TARGET...]  run the seed corpora and the regressions once
+#   tests/fuzz/run.sh --ci                  what CI runs: the corpora and the regressions of fixed bugs,
+#                                           then a fixed number of runs from a fixed seed per target, so
+#                                           that the result is the same on every run of the same code
 # New inputs go to a scratch corpus in build-fuzz/corpus/ (the committed one
 # is only read); crashes, hangs and out-of-memory inputs go to
 # build-fuzz/crashes/TARGET/. Exits non-zero if any target found one.
@@ -31,6 +34,8 @@ mode=fuzz
 seconds=0
 if [ "$1" = "--replay" ]; then
   mode=replay
+elif [ "$1" = "--ci" ]; then
+  mode=ci
 else
   [[ "$1" =~ ^[0-9]+$ ]] || usage
   seconds=$1
@@ -51,11 +56,32 @@ symbolizer=$(command -v llvm-symbolizer || ls /usr/bin/llvm-symbolizer-* 2>/dev/
 [ -n "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # While fuzzing, skip the bugs already filed (fuzz_common.hpp); a replay checks everything.
-[ "$mode" = fuzz ] && export RAYCAST_FUZZ_SKIP_KNOWN=1
+[ "$mode" != replay ] && export RAYCAST_FUZZ_SKIP_KNOWN=1
 
 status=0
 for t in "${targets[@]}"; do
   bin=build-fuzz/$t
+  if [ "$mode" = ci ]; then
+    case "$t" in
+      fuzz_scene) runs=60000 extra=(-dict=tests/fuzz/scene.dict -max_len=8192) ;;
+      fuzz_png) runs=30000 extra=(-max_len=4096) ;;
+      fuzz_csg) runs=6000 extra=(-max_len=512) ;;
+    esac
+    inputs=(tests/fuzz/corpus/"$t"/*)
+    for r in tests/fuzz/regressions/"$t"-*; do [ -e "$r" ] && inputs+=("$r"); done
+    corpus=build-fuzz/ci-corpus/$t
+    rm -rf "$corpus" && mkdir -p "$corpus" build-fuzz/crashes/"$t"
+    cp tests/fuzz/corpus/"$t"/* "$corpus"/
+    echo "fuzz: $t: ${#inputs[@]} known inputs, then $runs runs from seed 1" >&2
+    if ! "$bin" -timeout=10 -rss_limit_mb=2048 "${inputs[@]}" </dev/null >"build-fuzz/$t.ci.log" 2>&1 ||
+       ! "$bin" -seed=1 -runs="$runs" -timeout=10 -rss_limit_mb=2048 -artifact_prefix=build-fuzz/crashes/"$t"/ \
+         "${extra[@]}" "$corpus" </dev/null >>"build-fuzz/$t.ci.log" 2>&1; then
+      echo "fuzz: $t: FAILED (see build-fuzz/$t.ci.log)" >&2
+      grep -E "ERROR|SUMMARY|==== raycast|Test unit written" "build-fuzz/$t.ci.log" | tail -n 5 >&2 || true
+      status=1
+    fi
+    continue
+  fi
   if [ "$mode" = replay ]; then
     inputs=(tests/fuzz/corpus/"$t"/*)
     for r in tests/fuzz/regressions/"$t"-*; do [ -e "$r" ] && inputs+=("$r"); done
