@@ -114,6 +114,9 @@ void intersect_block(const Primitive& prim, uint32_t id, const Vec3& o, const Ve
   for (int a = 0; a < 3; ++a) {
     if (d[a] == 0) {
       if (o[a] < prim.local_box.lo[a] || o[a] > prim.local_box.hi[a]) return;
+      // In a face plane: inside only if the nudge points into the box.
+      if (o[a] == prim.local_box.lo[a] && !nudged_inside(prim.nudge[a], true)) return;
+      if (o[a] == prim.local_box.hi[a] && !nudged_inside(prim.nudge[a], false)) return;
       continue;
     }
     const double inv = 1.0 / d[a];
@@ -185,8 +188,8 @@ void intersect_cylinder(const Primitive& prim, uint32_t id, const Vec3& o, const
   auto inside = [&](double t) {
     const Vec3 p = o + t * d;
     const double rho = r1 + k * p.z;
-    // Cap planes closed, like the block's faces: a ray lying in a face plane
-    // classifies the same way in every primitive.
+    // A ray lying in a cap plane is inside where the nudge points in.
+    if (d.z == 0 && (p.z == 0 || p.z == h) && !nudged_inside(prim.nudge.z, p.z == 0)) return false;
     return p.z >= 0 && p.z <= h && p.x * p.x + p.y * p.y < rho * rho;
   };
   spans_from_breakpoints(bp, n, t0, t1, id, inside, tol, out);
@@ -212,8 +215,8 @@ void intersect_halfspace(const Primitive& prim, uint32_t id, const Vec3& o, cons
   const double denom = dot(n, d);
   const double level = dot(n, o) - offset;  // < 0 inside
   if (denom == 0) {
-    if (level <= 0)
-      out.append({t0, t1, {}, {}}, tol);  // in the plane counts as inside (closed, like the block)
+    // In the plane itself: inside where the nudge points into the half-space.
+    if (level < 0 || (level == 0 && dot(n, prim.nudge) < 0)) out.append({t0, t1, {}, {}}, tol);
     return;
   }
   const double t = -level / denom;
@@ -260,6 +263,10 @@ void intersect_quadric(const Primitive& prim, uint32_t id, const Vec3& o, const 
   }
   auto inside = [&](double t) {
     const Vec3 p = o + t * d;
+    for (int a = 0; a < 3; ++a)
+      if (d[a] == 0 && (p[a] == prim.local_box.lo[a] || p[a] == prim.local_box.hi[a]) &&
+          !nudged_inside(prim.nudge[a], p[a] == prim.local_box.lo[a]))
+        return false;
     return quadric_value(c, p) < 0 && inside_closed(prim.local_box, p);
   };
   spans_from_breakpoints(bp, n, t0, t1, id, inside, tol, out);

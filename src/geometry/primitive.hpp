@@ -40,7 +40,20 @@ struct Primitive {
   uint32_t mesh = 0;      // kMesh: index into the scene's meshes
   uint32_t material = 0;  // index into the scene's materials
   uint32_t node = 0;      // the scene node it came from (names, paths, source location)
+  /// kWorldNudge in the local frame. A ray lying exactly in a face plane is
+  /// classified as if moved by an infinitesimal multiple of it, the same
+  /// world direction for every primitive, so coincident faces of different
+  /// solids agree (inside one of two touching blocks, not both).
+  Vec3 nudge;
 };
+
+/// The world direction of that infinitesimal move (no component zero, no
+/// two alike, so no axis-aligned face is left undecided).
+inline constexpr Vec3 kWorldNudge{0.5773502691896258, 0.4472135954999579, 0.6830127018922193};
+
+/// Whether a ray lying in the plane coordinate == bound of the local frame,
+/// moved along `nudge`, lies on the inside of a lower (lo) or upper bound.
+inline bool nudged_inside(double nudge, bool lower_bound) { return lower_bound ? nudge > 0 : nudge < 0; }
 
 /// Fills `out` with every span of the world ray inside the primitive with t in
 /// [t0, t1]; a span cut off by t0 or t1 has SurfaceRef::kNone at that end.

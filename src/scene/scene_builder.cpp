@@ -317,6 +317,7 @@ class SceneBuilder {
     prim->material = state.material;
     prim->xf.world_from_local = state.world_from_local * local_offset_;
     prim->xf.local_from_world = *prim->xf.world_from_local.inverse();
+    prim->nudge = prim->xf.local_from_world.direction(kWorldNudge);
     prim->world_box = prim->type == PrimitiveType::kSphere
                           ? sphere_box(*prim)
                           : transform_box(prim->xf.world_from_local, prim->local_box);

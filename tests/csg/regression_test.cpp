@@ -68,5 +68,20 @@ TEST(FuzzRegression, RayInASharedFacePlane) {
   EXPECT_NEAR(u[0].out.point.x, 2.5, 1e-12);
 }
 
+// fuzz_csg-touching-faces-intersection-phantom: a ray in the shared face of
+// two touching blocks was inside both, so their (empty) intersection had a
+// span. With one world-fixed nudge it is inside exactly one of them.
+TEST(FuzzRegression, RayInTheSharedFaceOfTouchingBlocks) {
+  const Vec3 o{-14.875, 0, 0}, d{3, 0, 0};
+  EXPECT_TRUE(cast("intersection() { mirror([0, 0, 1]) cube(0.0625); cube(0.0625); }", o, d).empty());
+  const Vec3 mid{-14.875, 0.03, 0};  // inside the y range, in the z = 0 plane they share
+  EXPECT_TRUE(cast("intersection() { mirror([0, 0, 1]) cube(0.0625); cube(0.0625); }", mid, d).empty());
+  EXPECT_EQ(cast("union() { mirror([0, 0, 1]) cube(0.0625); cube(0.0625); }", mid, d).size(), 1u);
+  // Exactly one of the two blocks claims the plane, whichever it is.
+  const size_t up = cast("cube(0.0625);", mid, d).size(),
+               down = cast("mirror([0, 0, 1]) cube(0.0625);", mid, d).size();
+  EXPECT_EQ(up + down, 1u);
+}
+
 }  // namespace
 }  // namespace raycast

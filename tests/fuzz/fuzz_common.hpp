@@ -27,7 +27,7 @@ namespace raycast::fuzz {
 /// checks may step over bugs already filed but not fixed yet (each such
 /// filter marked "Known bug", with its reproducer in regressions/), so that
 /// fuzzing goes on to find new ones. Unset (replaying regressions): check
-/// everything. One filter is active (bug 5 in README.md, in fuzz_csg.cpp).
+/// everything. One filter is active (bug 6 in README.md, in fuzz_csg.cpp).
 inline bool skip_known_bugs() {
   static const bool skip = std::getenv("RAYCAST_FUZZ_SKIP_KNOWN") != nullptr;
   return skip;

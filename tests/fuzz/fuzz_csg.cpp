@@ -225,9 +225,9 @@ void clip(const Box& box, const Ray& ray, double& t0, double& t1) {
   }
 }
 
-// Known bug 5 (README.md): a ray lying in a face plane counts as inside
-// every block whose face it lies in (closed faces), so two solids that only
-// touch along that plane intersect in a phantom span. True when the ray is
+// Known bug 6 (README.md): a ray lying in a face plane (bug 5, fixed with a
+// world-fixed nudge) can still disagree with the brute-force test next to a
+// steep cone's rim in that plane (regressions/fuzz_csg-cap-plane-cone-rim). True when the ray is
 // parallel to a coordinate plane of some primitive's local frame.
 bool parallel_to_a_local_plane(const CsgTree& tree, const Ray& ray) {
   for (const Primitive& prim : tree.primitives) {
