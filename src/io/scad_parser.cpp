@@ -393,7 +393,9 @@ class Lexer {
 class Parser {
  public:
   Parser(std::string_view text, const std::string& file)
-      : lexer_(text), file_(file), scratch_(kMaxValueDepth) { ast_.file = std::make_shared<const std::string>(file); }
+      : lexer_(text), file_(file), scratch_(kMaxValueDepth) {
+    ast_.file = std::make_shared<const std::string>(file);
+  }
 
   Ast run() {
     while (true) {
