@@ -18,12 +18,7 @@ using raycast::testing::shell;
 
 const std::string kUjoint = std::string(RAYCAST_SOURCE_DIR) + "/examples/ujoint.csg";
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using raycast::testing::slurp;
 
 std::string tmp(const std::string& name) { return ::testing::TempDir() + name; }
 

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "scene/scene_impl.hpp"
+#include "support/point_classifier.hpp"
 #include "support/scene_helpers.hpp"
 
 namespace raycast {
@@ -163,31 +164,6 @@ TEST(Csg, TreeOneHundredThousandLevelsDeep) {
 
 // ---- Random trees against point sampling -------------------------------
 
-// Inside test of the flattened tree at a point, by brute force over the
-// primitives' exact inside tests (recursion is fine here: shallow trees).
-bool classify_point(const Scene::Impl& s, uint32_t node, const Vec3& p) {
-  const CsgNode& n = s.tree.nodes[node];
-  if (n.kind == CsgKind::kPrimitive) {
-    const Primitive& prim = s.tree.primitives[n.primitive];
-    return primitive_contains_local(prim, s.tree.meshes, prim.xf.local_from_world.point(p));
-  }
-  if (n.kind == CsgKind::kEmpty) return false;
-  bool first = true, acc = false;
-  for (uint32_t c = node + 1; c < n.end; c = s.tree.nodes[c].end) {
-    const bool v = classify_point(s, c, p);
-    if (first)
-      acc = v;
-    else if (n.kind == CsgKind::kUnion)
-      acc = acc || v;
-    else if (n.kind == CsgKind::kIntersection)
-      acc = acc && v;
-    else
-      acc = acc && !v;
-    first = false;
-  }
-  return acc;
-}
-
 std::string random_primitive(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   const Vec3 c{1.5 * u(rng), 1.5 * u(rng), 1.5 * u(rng)};
@@ -245,7 +221,7 @@ TEST(Csg, RandomTreesAgreeWithPointSampling) {
           in_spans |= t > s.in.t && t < s.out.t;
         }
         if (near_end) continue;
-        const bool truth = classify_point(impl, 0, o + t * d);
+        const bool truth = testing::classify_point(impl.tree, 0, o + t * d);
         ASSERT_EQ(in_spans, truth) << "trial " << trial << " ray " << r << " t " << t << "\n" << text;
         ++checked;
         inside_samples += truth;

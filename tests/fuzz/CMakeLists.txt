@@ -28,7 +28,7 @@ set(FUZZ_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-
 
 file(GLOB_RECURSE RAYCAST_SOURCES CONFIGURE_DEPENDS ${RAYCAST_ROOT}/src/*.cpp)
 add_library(raycast_fuzzlib STATIC ${RAYCAST_SOURCES})
-target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYCAST_ROOT}/src)
+target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYCAST_ROOT}/src ${RAYCAST_ROOT}/tests)
 # fuzzer-no-link: coverage instrumentation for the library without a main().
 target_compile_options(raycast_fuzzlib PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_libraries(raycast_fuzzlib PUBLIC fmt::fmt TBB::tbb PNG::PNG)

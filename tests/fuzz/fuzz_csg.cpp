@@ -24,6 +24,7 @@
 #include "raycast/error.hpp"
 #include "raycast/scene.hpp"
 #include "scene/scene_impl.hpp"
+#include "support/point_classifier.hpp"
 
 namespace raycast::fuzz {
 namespace {
@@ -169,33 +170,6 @@ class TreeWriter {
   int primitives_ = 0;
 };
 
-// The inside test of the flattened tree at a world point, by brute force
-// over the primitives' exact inside tests.
-bool classify(const CsgTree& tree, uint32_t node, const Vec3& p) {
-  const CsgNode& n = tree.nodes[node];
-  if (n.kind == CsgKind::kPrimitive) {
-    const Primitive& prim = tree.primitives[n.primitive];
-    return primitive_contains_local(prim, tree.meshes, prim.xf.local_from_world.point(p));
-  }
-  if (n.kind == CsgKind::kEmpty) return false;
-  bool first = true, acc = false;
-  for (uint32_t c = node + 1; c < n.end; c = tree.nodes[c].end) {
-    const bool v = classify(tree, c, p);
-    if (first)
-      acc = v;
-    else if (n.kind == CsgKind::kUnion)
-      acc = acc || v;
-    else if (n.kind == CsgKind::kIntersection)
-      acc = acc && v;
-    else
-      acc = acc && !v;
-    first = false;
-  }
-  return acc;
-}
-
-bool classify(const CsgTree& tree, const Vec3& p) { return !tree.nodes.empty() && classify(tree, 0, p); }
-
 // The box of every bounded primitive (the region worth sampling).
 Box finite_region(const CsgTree& tree) {
   Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
@@ -274,7 +248,7 @@ void check_ray(const Scene& scene, const Ray& ray, const Box& region, const std:
     }
     if (near_end) continue;
     const Vec3 p = ray.origin + t * ray.dir;
-    const bool truth = classify(tree, p);
+    const bool truth = raycast::testing::classify_point(tree, p);
     if (in_spans == truth) continue;
     // On (or within a hair of) some surface, either answer is right.
     const double m = std::fmax(std::fabs(p.x), std::fmax(std::fabs(p.y), std::fabs(p.z)));
@@ -285,7 +259,7 @@ void check_ray(const Scene& scene, const Ray& ray, const Box& region, const std:
     for (int k = 0; k < 26 && !boundary; ++k) {
       const int c = k < 13 ? k : k + 1;  // 0..26 without 13, the centre of the 3x3x3 cube
       const Vec3 e{d * (c % 3 - 1), d * (c / 3 % 3 - 1), d * (c / 9 - 1)};
-      boundary = classify(tree, p + e) != truth;
+      boundary = raycast::testing::classify_point(tree, p + e) != truth;
     }
     if (boundary) continue;
     if (skip_known_bugs() && parallel_to_a_local_plane(tree, ray)) continue;

@@ -5,6 +5,8 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace raycast::testing {
@@ -23,6 +25,14 @@ inline ShellResult shell(const std::string& cmd) {
   while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
   const int st = pclose(pipe);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+/// A whole file's bytes ("" when it cannot be read).
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 /// The raycast binary under test.
