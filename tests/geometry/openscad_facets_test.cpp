@@ -360,6 +360,18 @@ TEST(OpenscadFacetsVsOpenscad, RotateExtrude) {
   expect_same_as_openscad("re_back",
                           "rotate_extrude(angle = -120, $fn = 12) translate([3, 0]) square([1, 2]);",
                           openscad_rotate_extrude_mesh(sq, -120, 4));
+  // From Debian's examples/Basics/rotate_extrude.scad: a concave polygon on
+  // the axis, and a clockwise half turn.
+  const Loops vase = {{{0, 0}, {8, 4}, {4, 8}, {4, 12}, {12, 16}, {0, 20}}};
+  expect_same_as_openscad(
+      "re_vase",
+      "rotate_extrude($fn = 80) polygon(points = [[0, 0], [8, 4], [4, 8], [4, 12], [12, 16], "
+      "[0, 20]]);",
+      openscad_rotate_extrude_mesh(vase, 360, openscad_rotate_extrude_fragments(12, 360, 80, 2, 12)));
+  expect_same_as_openscad(
+      "re_half_back", "rotate_extrude(angle = -180) translate([5, 0]) square(5);",
+      openscad_rotate_extrude_mesh({rect(5, 0, 10, 5)}, -180,
+                                   openscad_rotate_extrude_fragments(10, -180, 0, 2, 12)));
   // A polygon with a hole.
   const Loops holed = {rect(2, 0, 6, 4), rect(3, 1, 5, 3)};
   expect_same_as_openscad("re_holed",
