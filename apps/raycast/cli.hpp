@@ -25,6 +25,8 @@ std::string default_output(const std::string& scene, const std::string& extensio
 
 /// -D/--define NAME=VALUE, for a .scad model.
 extern std::vector<std::string> g_defines;
+/// --facets, on every subcommand.
+extern Facets g_facets;
 
 /// Loads the scene named on the command line ("-" reads standard input; a
 /// .scad goes through openscad with g_defines).

@@ -59,20 +59,23 @@ std::string default_output(const std::string& scene, const std::string& extensio
 }
 
 std::vector<std::string> g_defines;
+Facets g_facets = Facets::kAuto;
 
 Scene load_scene(const std::string& path) {
+  LoadOptions options;
+  options.facets = g_facets;
   if (path == "-") {
     std::string text{std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()};
-    return Scene::from_string(text, "<stdin>");
+    return Scene::from_string(text, "<stdin>", options);
   }
   if (!g_defines.empty()) {
     // The same test Scene::load_file makes: the extension, in any case.
     std::string ext = path.size() >= 5 ? path.substr(path.size() - 5) : "";
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext != ".scad") throw UsageError("--define: only a .scad model takes definitions");
-    return Scene::load_openscad(path, g_defines);
+    options.defines = g_defines;
   }
-  return Scene::load_file(path);
+  return Scene::load_file(path, options);
 }
 
 void parse_size(const std::string& text, int& w, int& h) {
@@ -169,6 +172,16 @@ int main(int argc, char** argv) {
     sub->add_option("-D,--define", cli::g_defines, "NAME=VALUE for a .scad model (passed to openscad as -D)")
         ->expected(1)
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  const std::map<std::string, Facets> facets{
+      {"auto", Facets::kAuto}, {"exact", Facets::kExact}, {"openscad", Facets::kOpenscad}};
+  for (CLI::App* sub : app.get_subcommands({}))
+    sub->add_option("--facets", cli::g_facets,
+                    fmt::format("round primitives: exact (always round), openscad (faceted as OpenSCAD "
+                                "meshes them), auto (round unless an explicit $fn of 3..{} asks for a "
+                                "polygon)",
+                                kMaxAutoFacets))
+        ->transform(CLI::CheckedTransformer(facets, CLI::ignore_case))
+        ->default_str("auto");
   struct sigaction action {};
   action.sa_handler = cli::on_signal;
   sigemptyset(&action.sa_mask);

@@ -90,6 +90,7 @@ struct PrimitiveInfo {
   int material = 0;
   int region = 0;                        // index of the top-level object it belongs to
   std::map<std::string, double> facets;  // $fn, $fa, $fs as written
+  bool background = false;               // under OpenSCAD's '%': drawn, not part of the solid
 };
 
 struct Bounds {
@@ -106,6 +107,21 @@ struct SceneStats {
   int csg_depth = 0;                      // depth of the simplified CSG tree
   int open_edges = 0;       // polyhedron edges not shared by an even number of faces: holes in a mesh
   double bvh_build_ms = 0;  // building every hierarchy: mesh triangles, union children, the root union
+  int openscad_meshes = 0;  // subtrees that cannot be exact (hull, text, ...), meshed by openscad
+};
+
+/// How round primitives (sphere, cylinder, circle, rotate_extrude) are cast.
+enum class Facets {
+  kAuto,      // round, except where an explicit $fn from 3 to kMaxAutoFacets asks for a polygon (a hex nut)
+  kExact,     // always round
+  kOpenscad,  // faceted exactly as OpenSCAD 2021.01 meshes them ($fn/$fa/$fs), so volumes match its mesh
+};
+/// `--facets auto` facets a primitive whose $fn is at most this.
+inline constexpr int kMaxAutoFacets = 12;
+
+struct LoadOptions {
+  Facets facets = Facets::kAuto;
+  std::vector<std::string> defines;  // NAME=VALUE for a .scad model, passed to openscad as -D
 };
 
 class Scene {
@@ -113,6 +129,8 @@ class Scene {
   /// Loads a scene file. Throws raycast::Error (file, line, column, message)
   /// for every bad input.
   static Scene load_file(const std::string& path);
+  /// The same with options; `defines` are allowed only for a .scad model.
+  static Scene load_file(const std::string& path, const LoadOptions& options);
   /// Loads an OpenSCAD program (.scad) by running `openscad -o TMP.csg`
   /// with each NAME=VALUE of `defines` as `-D`; load_file does the same for
   /// a .scad with no definitions. Throws raycast::Error when openscad is not
@@ -120,6 +138,7 @@ class Scene {
   static Scene load_openscad(const std::string& path, const std::vector<std::string>& defines = {});
   /// Loads a scene from text; `name` is used in error messages.
   static Scene from_string(std::string_view text, const std::string& name = "<string>");
+  static Scene from_string(std::string_view text, const std::string& name, const LoadOptions& options);
 
   /// The first entry into the solid along the ray, with its normal.
   Hit first_hit(const Ray& ray) const;

@@ -209,6 +209,15 @@ class MassIntegrator {
     if (!s.bounds.bounded)
       throw Error(
           "the solid is unbounded (a half-space reaches infinity): mass properties need a bounded solid");
+    // OpenSCAD's background objects ('%') are drawn, not weighed: they
+    // count as empty, like the primitives outside a region.
+    for (size_t p = 0; p < s.primitive_info.size(); ++p)
+      if (s.primitive_info[p].background) {
+        solid_.assign(s.tree.primitives.size(), 1);
+        for (size_t q = 0; q < s.primitive_info.size(); ++q)
+          solid_[q] = s.primitive_info[q].background ? 0 : 1;
+        break;
+      }
     box_ = Box{s.bounds.lo, s.bounds.hi};
     center_ = box_.center();
     size_ = std::max({box_.size().x, box_.size().y, box_.size().z});
@@ -219,6 +228,7 @@ class MassIntegrator {
       masks_.assign(regions, std::vector<uint8_t>(s.tree.primitives.size(), 0));
       std::vector<Box> rbox(regions);
       for (size_t p = 0; p < s.tree.primitives.size(); ++p) {
+        if (s.primitive_info[p].background) continue;
         const int r = s.primitive_info[p].region;
         masks_[r][p] = 1;
         rbox[r].extend(s.tree.primitives[p].world_box);
@@ -270,7 +280,7 @@ class MassIntegrator {
     const RayD ray{{x, y, z_start}, {0, 0, 1}, 0, kInf};
     const double dx = x - center_.x, dy = y - center_.y, z_base = z_start - center_.z;
     ++c.rays;
-    c.eval.all_spans(s_.tree, ray, c.spans);
+    solid_spans(c, ray);
     for (const Span& span : c.spans) {
       const double z0 = z_base + span.t_in, z1 = z_base + span.t_out, len = z1 - z0;
       const SurfaceRef& ref = span.in.is_surface() ? span.in : span.out;
@@ -313,13 +323,21 @@ class MassIntegrator {
     }
   }
 
+  // The solid's spans along the ray into c.spans.
+  void solid_spans(Caster& c, const RayD& ray) {
+    if (solid_.empty())
+      c.eval.all_spans(s_.tree, ray, c.spans);
+    else
+      c.eval.all_spans(s_.tree, ray, solid_, c.spans);
+  }
+
   // What a ray sees, as a number: its spans' surfaces. Where it changes
   // between two samples, an edge of the solid's silhouette lies between them
   // and the integrand jumps or kinks there.
   uint64_t signature(Caster& c, double x, double y) {
     const double z_start = box_.lo.z - 0.01 * (box_.size().z + size_);
     ++c.rays;
-    c.eval.all_spans(s_.tree, RayD{{x, y, z_start}, {0, 0, 1}, 0, kInf}, c.spans);
+    solid_spans(c, RayD{{x, y, z_start}, {0, 0, 1}, 0, kInf});
     uint64_t h = 1469598103934665603ull ^ c.spans.size();
     for (const Span& span : c.spans)
       for (const SurfaceRef& r : {span.in, span.out})
@@ -344,17 +362,24 @@ class MassIntegrator {
 
   // Breakpoints of [a, b]: its ends and every edge found between `samples`
   // equally spaced samples; pieces between them are smooth for quadrature.
+  // `extra` are more sample points (inside [a, b]) where something small
+  // may hide between the equally spaced ones.
   template <class Sig>
-  std::vector<double> breakpoints(double a, double b, int samples, Sig&& sig) {
+  std::vector<double> breakpoints(double a, double b, int samples, Sig&& sig,
+                                  const std::vector<double>& extra = {}) {
     std::vector<double> xs(samples + 1);
-    std::vector<uint64_t> ss(samples + 1);
-    for (int i = 0; i <= samples; ++i) {
-      xs[i] = a + (b - a) * i / samples;
-      ss[i] = sig(xs[i]);
+    for (int i = 0; i <= samples; ++i) xs[i] = a + (b - a) * i / samples;
+    if (!extra.empty()) {
+      xs.insert(xs.end(), extra.begin(), extra.end());
+      std::sort(xs.begin(), xs.end());
+      xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
     }
+    const int n = static_cast<int>(xs.size()) - 1;
+    std::vector<uint64_t> ss(xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) ss[i] = sig(xs[i]);
     std::vector<double> cuts{a};
     const double eps = 1e-12 * (b - a);
-    for (int i = 0; i < samples; ++i)
+    for (int i = 0; i < n; ++i)
       if (ss[i] != ss[i + 1]) find_edges(xs[i], ss[i], xs[i + 1], ss[i + 1], eps, sig, cuts);
     cuts.push_back(b);
     std::sort(cuts.begin(), cuts.end());
@@ -388,8 +413,23 @@ class MassIntegrator {
   // (per unit of y, so that the outer integral's share adds up).
   void inner(Caster& c, double y, const double* allowance, double* value, double* error) {
     const int k = layout_.size();
-    const std::vector<double> cuts =
-        breakpoints(box_.lo.x, box_.hi.x, 4 * pieces_x_, [&](double x) { return signature(c, x, y); });
+    // Near a corner of a polyhedron's footprint the row's chord of it is
+    // shorter than the sample spacing, but contains the corner's x.
+    std::vector<double> extra;
+    if (!corners_.empty()) {
+      const double window = 8 * std::max(box_.size().x / (4 * pieces_x_), box_.size().y / (4 * pieces_y_));
+      auto it = std::lower_bound(corners_.begin(), corners_.end(), Vec3{-kInf, y - window, 0},
+                                 [](const Vec3& a, const Vec3& b) { return a.y < b.y; });
+      for (; it != corners_.end() && it->y <= y + window; ++it) extra.push_back(it->x);
+    }
+    std::vector<double> cuts = breakpoints(
+        box_.lo.x, box_.hi.x, 4 * pieces_x_, [&](double x) { return signature(c, x, y); }, extra);
+    // An edge found within 1e-9 of a corner's x is a face through it: exact there.
+    const double near = 1e-9 * box_.size().x;
+    for (const double x0 : extra) {
+      auto it = std::lower_bound(cuts.begin(), cuts.end(), x0 - near);
+      for (; it != cuts.end() && *it <= x0 + near; ++it) *it = x0;
+    }
     integrate_pieces(
         cuts, pieces_x_, allowance,
         [&](const double* xs, int n, double* values, double* errors) {
@@ -415,8 +455,24 @@ class MassIntegrator {
     std::vector<double> inner_allowance(k);
     for (int c = 0; c < k; ++c) inner_allowance[c] = 0.1 * allowance[c] / box_.size().y;
     // Edges across rows (faces parallel to x) break the outer integrand too.
-    const std::vector<double> cuts = breakpoints(
-        box_.lo.y, box_.hi.y, 4 * pieces_y_, [&](double y) { return row_signature(casters_.local(), y); });
+    std::vector<double> cuts = breakpoints(box_.lo.y, box_.hi.y, 4 * pieces_y_,
+                                           [&](double y) { return row_signature(casters_.local(), y); });
+    // The rows' integral kinks where a polyhedron's corner lies (a rotated
+    // block's footprint narrows there), which the rays along z do not see
+    // as a change: the corners' y are breakpoints too, while they are few.
+    // An edge the search found within 1e-9 of a corner is that corner's
+    // face: the corner's exact y replaces it (no sliver piece between).
+    corners_ = corners();
+    const double near = 1e-9 * box_.size().y;
+    for (const Vec3& q : corners_) {
+      auto it = std::lower_bound(cuts.begin(), cuts.end(), q.y);
+      if (it != cuts.end() && *it - q.y <= near)
+        *it = q.y;
+      else if (it != cuts.begin() && q.y - *(it - 1) <= near)
+        *(it - 1) = q.y;
+      else
+        cuts.insert(it, q.y);
+    }
     integrate_pieces(
         cuts, pieces_y_, allowance,
         [&](const double* ys, int n, double* values, double* errors) {
@@ -428,6 +484,34 @@ class MassIntegrator {
           report(n);
         },
         value, error);
+  }
+
+  // Every corner of a block or mesh strictly within the box, by y; none
+  // when there are more than kMaxCorners (a fine mesh: its facets are
+  // small next to the sample spacing anyway).
+  static constexpr size_t kMaxCorners = 4096;
+  std::vector<Vec3> corners() const {
+    std::vector<Vec3> ys;
+    auto add = [&](const Primitive& prim, const Vec3& local) {
+      const Vec3 q = prim.xf.world_from_local.point(local);
+      if (q.y > box_.lo.y && q.y < box_.hi.y && q.x > box_.lo.x && q.x < box_.hi.x) ys.push_back(q);
+    };
+    for (const Primitive& prim : s_.tree.primitives) {
+      if (ys.size() > kMaxCorners) return {};
+      if (prim.type == PrimitiveType::kBlock) {
+        for (int c = 0; c < 8; ++c)
+          add(prim, {c & 1 ? prim.local_box.hi.x : prim.local_box.lo.x,
+                     c & 2 ? prim.local_box.hi.y : prim.local_box.lo.y,
+                     c & 4 ? prim.local_box.hi.z : prim.local_box.lo.z});
+      } else if (prim.type == PrimitiveType::kMesh) {
+        const auto& vertices = s_.tree.meshes[prim.mesh].vertices();
+        if (vertices.size() > kMaxCorners) return {};
+        for (const Vec3& v : vertices) add(prim, v);
+      }
+    }
+    if (ys.size() > kMaxCorners) return {};
+    std::sort(ys.begin(), ys.end(), [](const Vec3& a, const Vec3& b) { return a.y < b.y; });
+    return ys;
   }
 
   // A first look at the sizes of things: one Gauss–Kronrod cell per initial
@@ -511,6 +595,8 @@ class MassIntegrator {
   double size_ = 0;
   Layout layout_;
   std::vector<std::vector<uint8_t>> masks_;
+  std::vector<uint8_t> solid_;  // empty, or 0 for the background primitives the solid leaves out
+  std::vector<Vec3> corners_;   // corners(), set by outer()
   int pieces_x_ = 4, pieces_y_ = 8;
   tbb::enumerable_thread_specific<Caster> casters_;
   std::atomic<int> done_{0};

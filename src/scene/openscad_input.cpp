@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/mesh_io.hpp"
 #include "scene/scene_impl.hpp"
 
 extern char** environ;
@@ -51,22 +52,12 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-}  // namespace
-
-std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
-                                                  const std::vector<std::string>& defines) {
-  if (!std::filesystem::exists(path))
-    throw Error(FileLoc{path, 0, 0}, fmt::format("cannot open file: {}", std::strerror(ENOENT)));
-  const TempDir dir;
-  const std::string csg = (dir.path() / "model.csg").string(), log = (dir.path() / "openscad.log").string();
-  // argv, not a shell: a file name or a definition is passed as it is.
-  std::vector<std::string> args{"openscad", "-o", csg};
-  args.reserve(4 + 2 * defines.size());
-  for (const std::string& d : defines) {
-    args.push_back("-D");
-    args.push_back(d);
-  }
-  args.push_back(path);
+// Runs openscad with `args` (argv, not a shell: a file name or a
+// definition is passed as it is), its output in `log`. Returns openscad's
+// messages; throws when it cannot run (`what`: what it is run for) or
+// fails (`failure` and its messages).
+std::string run_openscad(std::vector<std::string> args, const std::string& log, const FileLoc& where,
+                         std::string_view what, std::string_view failure) {
   std::vector<char*> argv;
   argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
@@ -81,11 +72,10 @@ std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
   const int spawned = posix_spawnp(&pid, "openscad", &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned == ENOENT)
-    throw Error(FileLoc{path, 0, 0},
-                "a .scad file is converted by running OpenSCAD (`openscad -o model.csg model.scad`), and "
-                "openscad is not installed (Debian: apt-get install openscad; scripts/build.sh installs it)");
-  if (spawned != 0)
-    throw Error(FileLoc{path, 0, 0}, fmt::format("cannot run openscad: {}", std::strerror(spawned)));
+    throw Error(where, fmt::format("{} by running OpenSCAD, and openscad is not installed (Debian: apt-get "
+                                   "install openscad; scripts/build.sh installs it)",
+                                   what));
+  if (spawned != 0) throw Error(where, fmt::format("cannot run openscad: {}", std::strerror(spawned)));
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
@@ -93,12 +83,56 @@ std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
   // in file ..., line 3: syntax error"): pass them on.
   std::string messages = slurp(log);
   while (!messages.empty() && (messages.back() == '\n' || messages.back() == '\r')) messages.pop_back();
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::filesystem::exists(csg))
-    throw Error(FileLoc{path, 0, 0},
-                fmt::format("openscad could not convert it{}{}", messages.empty() ? "" : ":\n", messages));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw Error(where, fmt::format("{}{}{}", failure, messages.empty() ? "" : ":\n", messages));
+  return messages;
+}
+
+}  // namespace
+
+std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
+                                                  const std::vector<std::string>& defines,
+                                                  const BuildOptions& options) {
+  if (!std::filesystem::exists(path))
+    throw Error(FileLoc{path, 0, 0}, fmt::format("cannot open file: {}", std::strerror(ENOENT)));
+  const TempDir dir;
+  const std::string csg = (dir.path() / "model.csg").string(), log = (dir.path() / "openscad.log").string();
+  std::vector<std::string> args{"openscad", "-o", csg};
+  args.reserve(4 + 2 * defines.size());
+  for (const std::string& d : defines) {
+    args.push_back("-D");
+    args.push_back(d);
+  }
+  args.push_back(path);
+  run_openscad(std::move(args), log, FileLoc{path, 0, 0},
+               "a .scad file is converted (`openscad -o model.csg model.scad`)",
+               "openscad could not convert it");
+  if (!std::filesystem::exists(csg))
+    throw Error(FileLoc{path, 0, 0}, "openscad could not convert it (it wrote no CSG tree)");
   // Named after the .scad, so that import() paths resolve beside it and an
   // error says where the CSG tree came from.
-  return build_scene(slurp(csg), path + " (as openscad's CSG tree)");
+  return build_scene(slurp(csg), path + " (as openscad's CSG tree)", options);
+}
+
+MeshData mesh_with_openscad(const std::string& csg_text, const FileLoc& where, std::string_view node) {
+  const TempDir dir;
+  const std::string in = (dir.path() / "part.csg").string(), off = (dir.path() / "part.off").string(),
+                    log = (dir.path() / "openscad.log").string();
+  {
+    std::ofstream file(in, std::ios::binary);
+    file << csg_text;
+    if (!file) throw Error(where, fmt::format("cannot write {}", in));
+  }
+  run_openscad({"openscad", "-o", off, in}, log, where,
+               fmt::format("{}() cannot be exact, so raycast meshes it", node),
+               fmt::format("openscad could not mesh {}()", node));
+  if (!std::filesystem::exists(off))
+    throw Error(where, fmt::format("openscad made no mesh of {}() (is it empty or 2-D?)", node));
+  try {
+    return read_mesh_file(off);
+  } catch (const Error& e) {
+    throw Error(where, fmt::format("openscad's mesh of {}(): {}", node, e.message()));
+  }
 }
 
 }  // namespace raycast

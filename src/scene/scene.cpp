@@ -71,15 +71,27 @@ void collect_segments(const Scene::Impl& s, const Ray& ray, SpanList& spans, std
 Scene::Scene(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
 
 Scene Scene::from_string(std::string_view text, const std::string& name) {
-  return Scene(build_scene(text, name));
+  return from_string(text, name, LoadOptions{});
+}
+
+Scene Scene::from_string(std::string_view text, const std::string& name, const LoadOptions& options) {
+  BuildOptions build;
+  build.facets = options.facets;
+  return Scene(build_scene(text, name, build));
 }
 
 Scene Scene::load_openscad(const std::string& path, const std::vector<std::string>& defines) {
   return Scene(build_openscad_scene(path, defines));
 }
 
-Scene Scene::load_file(const std::string& path) {
-  if (has_extension(path, ".scad")) return load_openscad(path);
+Scene Scene::load_file(const std::string& path) { return load_file(path, LoadOptions{}); }
+
+Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
+  BuildOptions build;
+  build.facets = options.facets;
+  if (has_extension(path, ".scad")) return Scene(build_openscad_scene(path, options.defines, build));
+  if (!options.defines.empty())
+    throw Error(FileLoc{path, 0, 0}, "definitions (-D) are only for a .scad model");
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -105,7 +117,7 @@ Scene Scene::load_file(const std::string& path) {
   if (in.bad()) throw Error(FileLoc{path, 0, 0}, "cannot read file");
   // Eric Haines' NFF (the SPD benchmark scenes) by its extension.
   if (has_extension(path, ".nff")) return Scene(build_nff_scene(text.str(), path));
-  return from_string(text.str(), path);
+  return from_string(text.str(), path, options);
 }
 
 Hit Scene::first_hit(const Ray& ray) const {

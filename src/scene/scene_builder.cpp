@@ -6,14 +6,20 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <string_view>
 #include <unordered_map>
 
+#include "csg/tight_bounds.hpp"
+#include "geometry/openscad_facets.hpp"
 #include "geometry/polygon.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scad_parser.hpp"
+#include "io/scad_writer.hpp"
+#include "scene/extrusion.hpp"
 #include "scene/scene_impl.hpp"
 
 namespace raycast {
@@ -143,10 +149,27 @@ struct BuildNode {
   std::vector<uint32_t> children;
 };
 
+// Inside linear_extrude / rotate_extrude: the 2-D subtree's own transforms
+// and what the extrusion does with its leaves (see extrusion.hpp).
+struct Extrusion {
+  enum class Kind : uint8_t { kNone, kLinear, kRotate };
+  Kind kind = Kind::kNone;
+  Affine2 frame;                    // the 2-D transforms met below the extrusion node
+  double height = 0, z0 = 0;        // linear: z in [z0, z0 + height]
+  double scale_x = 1, scale_y = 1;  // linear: the top outline's scale about the origin
+  int slices = 1;                   // linear: OpenSCAD's levels when the scale differs in x and y
+  bool partial = false;             // rotate: an exact sweep of less than 360 degrees (a wedge cuts it)
+  int fragments = 0;                // rotate: faceted around the axis with this many sides (0: round)
+  double angle = 360;               // rotate: the sweep, degrees
+  int node = -1;                    // the extrusion's AST node
+};
+
 struct State {
   Mat4 world_from_local;
   uint32_t material = 0;
   int region = -1;
+  bool background = false;  // under '%': drawn, not part of the solid
+  Extrusion ext;
 };
 
 class SceneBuilder {
@@ -176,7 +199,7 @@ class SceneBuilder {
       }
     if (geometric_roots == 1 && is_group(ast_.nodes[static_cast<size_t>(last_geometric)]))
       region_level_parent_ = last_geometric;
-    push_children(roots, 0, State{Mat4::identity(), 0, -1});
+    push_children(roots, 0, State{Mat4::identity(), 0, -1, false, Extrusion{}});
     while (!pending_.empty()) {
       Pending p = pending_.back();
       pending_.pop_back();
@@ -199,21 +222,30 @@ class SceneBuilder {
     return std::find(std::begin(kPrimitives), std::end(kPrimitives), name) != std::end(kPrimitives);
   }
 
-  // OpenSCAD nodes that raycast does not read yet.
-  static bool is_later_feature(std::string_view name) {
-    static constexpr std::string_view kLater[] = {
-        "linear_extrude", "rotate_extrude", "circle",  "square",     "polygon", "hull", "minkowski",
-        "offset",         "text",           "surface", "projection", "resize",  "roof"};
-    return std::find(std::begin(kLater), std::end(kLater), name) != std::end(kLater);
+  // OpenSCAD nodes whose result cannot be exact: OpenSCAD meshes them
+  // (mesh_with_openscad) and raycast casts that mesh.
+  static bool is_meshed_by_openscad(std::string_view name) {
+    static constexpr std::string_view kMeshed[] = {"hull", "minkowski", "surface", "roof"};
+    return std::find(std::begin(kMeshed), std::end(kMeshed), name) != std::end(kMeshed);
+  }
+  // 2-D nodes; the exact ones (is_exact_2d) become extruded primitives.
+  static bool is_2d(std::string_view name) {
+    static constexpr std::string_view k2d[] = {"circle", "square", "polygon", "text", "offset", "projection"};
+    return std::find(std::begin(k2d), std::end(k2d), name) != std::end(k2d);
+  }
+  static bool is_exact_2d_leaf(std::string_view name) {
+    return name == "circle" || name == "square" || name == "polygon";
+  }
+  static bool is_transform(std::string_view name) {
+    return name == "multmatrix" || name == "translate" || name == "rotate" || name == "scale" ||
+           name == "mirror";
   }
 
   static bool is_group(const scad::Node& n) { return n.name == "group" || n.name == "union"; }
   static bool is_setting(std::string_view name) {
     return name == "camera" || name == "light" || name == "background";
   }
-  static bool is_disabled(const scad::Node& n) {
-    return n.modifiers.find('*') != std::string::npos || n.modifiers.find('%') != std::string::npos;
-  }
+  static bool is_disabled(const scad::Node& n) { return n.modifiers.find('*') != std::string::npos; }
 
   uint32_t add_build_node(const Pending& p, BuildNode node) {
     const auto index = static_cast<uint32_t>(build_nodes_.size());
@@ -236,12 +268,21 @@ class SceneBuilder {
     return m;
   }
 
+  uint32_t add_node_at(uint32_t parent, size_t slot, BuildNode node) {
+    const auto index = static_cast<uint32_t>(build_nodes_.size());
+    build_nodes_.push_back(std::move(node));
+    build_nodes_[parent].children[slot] = index;
+    return index;
+  }
+
   void visit(const Pending& p) {
     const scad::Node& n = ast_.nodes[static_cast<size_t>(p.ast_node)];
     ++out_.stats.nodes[n.name];
     State state = p.state;
     const bool setting = is_setting(n.name);
-    if (p.state.region < 0 && !setting && !is_disabled(n) &&
+    // A background object ('%') is no region: it is not part of the solid.
+    const bool background = p.state.background || n.modifiers.find('%') != std::string::npos;
+    if (p.state.region < 0 && !setting && !is_disabled(n) && !background &&
         (region_level_parent_ < 0 || n.parent == region_level_parent_)) {
       state.region = static_cast<int>(out_.regions.size());
       // A named material names its region ("steel"); otherwise node@line.
@@ -258,6 +299,17 @@ class SceneBuilder {
       show_only_ = static_cast<uint32_t>(build_nodes_.size());
 
     const std::string& name = n.name;
+    if (n.modifiers.find('%') != std::string::npos && !state.background) {
+      // OpenSCAD's background modifier: drawn as a grey ghost, weighed by
+      // nothing (Scene's mass and queries leave it out).
+      state.background = true;
+      Material ghost;
+      ghost.name = "background (%)";
+      ghost.color = {0.75, 0.75, 0.75, 0.3};
+      ghost.transmit = 0.6;
+      state.material = add_material(std::move(ghost), Texture{});
+    }
+    const bool in_2d = state.ext.kind != Extrusion::Kind::kNone;
     // Operators and wrappers: a node with children, combined by its operator.
     CsgKind op = CsgKind::kUnion;
     bool wrapper = true;
@@ -270,21 +322,20 @@ class SceneBuilder {
     } else if (name == "intersection") {
       Args args(n, {});
       op = CsgKind::kIntersection;
-    } else if (name == "multmatrix") {
-      state.world_from_local = checked(state.world_from_local * multmatrix(Args(n, {"m"})), n);
-    } else if (name == "translate") {
-      Args args(n, {"v"});
-      state.world_from_local =
-          checked(state.world_from_local * Mat4::translate(args.vec3("v").value_or(Vec3{})), n);
-    } else if (name == "rotate") {
-      state.world_from_local = checked(state.world_from_local * rotation(Args(n, {"a", "v"})), n);
-    } else if (name == "scale") {
-      state.world_from_local = checked(state.world_from_local * scaling(Args(n, {"v"})), n);
-    } else if (name == "mirror") {
-      Args args(n, {"v"});
-      const Vec3 v = args.vec3("v").value_or(Vec3{1, 0, 0});
-      if (!(dot(v, v) > 0)) throw Error(n.loc, "mirror(): the normal vector must not be zero");
-      state.world_from_local = checked(state.world_from_local * Mat4::mirror(v), n);
+    } else if (is_transform(name)) {
+      const Mat4 m = transform_of(n);
+      if (in_2d) {
+        // A 2-D object takes a transform's x/y part, as in OpenSCAD.
+        const Affine2 f = Affine2::from(m);
+        if (!(std::fabs(f.det()) > 1e-300) || !std::isfinite(f.det()) || !std::isfinite(f.tx) ||
+            !std::isfinite(f.ty))
+          throw Error(n.loc, fmt::format("{}(): the transform flattens the 2-D object (its x/y part is "
+                                         "singular or not finite)",
+                                         name));
+        state.ext.frame = state.ext.frame * f;
+      } else {
+        state.world_from_local = checked(state.world_from_local * m, n);
+      }
     } else if (name == "color") {
       Args args(n, {"c", "alpha"});
       Material m = out_.materials[state.material];
@@ -295,13 +346,14 @@ class SceneBuilder {
         if (m.color.a < 0 || m.color.a > 1)
           throw Error(args.get("alpha")->loc, "color(): 'alpha' must be between 0 and 1");
       }
-      state.material = add_material(std::move(m), tex);
+      if (!state.background) state.material = add_material(std::move(m), tex);
     } else if (name == "material") {
       const Args args(
           n, {"name", "color", "ambient", "diffuse", "specular", "shininess", "reflect", "transmit", "ior",
               "density", "pattern", "pattern_color", "pattern_scale", "line_width", "image"});
       Material m = material(args, out_.materials[state.material]);
-      state.material = add_material(std::move(m), texture(args, out_.textures[state.material]));
+      Texture t = texture(args, out_.textures[state.material]);
+      if (!state.background) state.material = add_material(std::move(m), t);
     } else {
       wrapper = false;
     }
@@ -316,19 +368,55 @@ class SceneBuilder {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});
       return;
     }
-    if (!is_primitive_name(name) && !is_later_feature(name))
-      throw Error(n.loc, fmt::format("unknown node '{}'", name));
-    if (!n.children.empty() && !is_later_feature(name))
+    if (name == "linear_extrude" || name == "rotate_extrude") {
+      extrusion(p, n, state);
+      return;
+    }
+    if (in_2d) {
+      const scad::Node& ext = ast_.nodes[static_cast<size_t>(state.ext.node)];
+      if (!is_exact_2d_leaf(name))  // extrusion() meshes subtrees with others through openscad
+        throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects (circle, square, "
+                                       "polygon, text, ...) and 2-D operations",
+                                       name, ext.name));
+      if (!n.children.empty()) throw Error(n.loc, fmt::format("{}() takes no children", name));
+      emit_primitive(p, n, state, leaf_2d(n, state.ext), name);
+      return;
+    }
+    if (is_2d(name))
+      throw Error(n.loc, fmt::format("{}() is a 2-D object, and raycast casts rays at solids: extrude it "
+                                     "with linear_extrude() or rotate_extrude()",
+                                     name));
+    if (name == "resize") {
+      resize(p, n, state);
+      return;
+    }
+    if (is_meshed_by_openscad(name)) {
+      ++out_.stats.openscad_meshes;
+      emit_primitive(p, n, state, openscad_mesh(p.ast_node), name);
+      return;
+    }
+    if (!is_primitive_name(name)) throw Error(n.loc, fmt::format("unknown node '{}'", name));
+    if (!n.children.empty())
       throw Error(n.loc, fmt::format("{}() is a primitive and takes no children", name));
-    std::optional<Primitive> prim = primitive(n);
-    if (!prim) {  // a zero-size primitive: empty, as in OpenSCAD
+    emit_primitive(p, n, state, primitive(n), name);
+  }
+
+  // Adds the primitive made for node `n` (with local_offset_ and
+  // last_facets_ as its maker set them) at the build position `p`; nothing
+  // is an empty node (a zero-size primitive, as in OpenSCAD).
+  void emit_primitive(const Pending& p, const scad::Node& n, const State& state,
+                      std::optional<Primitive> prim, std::string_view type) {
+    if (!prim) {
       add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
       return;
     }
     const auto index = static_cast<uint32_t>(out_.tree.primitives.size());
     prim->material = state.material;
     prim->xf.world_from_local = state.world_from_local * local_offset_;
-    prim->xf.local_from_world = *prim->xf.world_from_local.inverse();
+    const std::optional<Mat4> inverse = prim->xf.world_from_local.inverse();
+    if (!inverse || !prim->xf.world_from_local.is_finite())
+      throw Error(n.loc, fmt::format("{}(): the transform is singular (it flattens space)", n.name));
+    prim->xf.local_from_world = *inverse;
     prim->nudge = prim->xf.local_from_world.direction(kWorldNudge);
     prim->world_box = prim->type == PrimitiveType::kSphere
                           ? sphere_box(*prim)
@@ -340,13 +428,537 @@ class SceneBuilder {
                   std::fabs(prim->world_box.lo.z), std::fabs(prim->world_box.hi.x),
                   std::fabs(prim->world_box.hi.y), std::fabs(prim->world_box.hi.z)}) > 1e100)
       throw Error(n.loc,
-                  fmt::format("{}(): the primitive reaches beyond 1e100, too large to compute with", name));
+                  fmt::format("{}(): the primitive reaches beyond 1e100, too large to compute with", n.name));
     out_.tree.primitives.push_back(*prim);
-    ++out_.stats.primitives[name];
-    out_.primitive_info.push_back(PrimitiveInfo{name, node_path(p.ast_node), n.loc,
-                                                static_cast<int>(state.material), std::max(state.region, 0),
-                                                last_facets_});
+    ++out_.stats.primitives[std::string(type)];
+    PrimitiveInfo info{
+        std::string(type),         node_path(p.ast_node), n.loc, static_cast<int>(state.material),
+        std::max(state.region, 0), last_facets_};
+    info.background = state.background;
+    out_.primitive_info.push_back(std::move(info));
     add_build_node(p, BuildNode{CsgKind::kPrimitive, true, index, {}});
+  }
+
+  Mat4 transform_of(const scad::Node& n) const {
+    const std::string& name = n.name;
+    if (name == "multmatrix") return multmatrix(Args(n, {"m"}));
+    if (name == "translate") {
+      Args args(n, {"v"});
+      return Mat4::translate(args.vec3("v").value_or(Vec3{}));
+    }
+    if (name == "rotate") return rotation(Args(n, {"a", "v"}));
+    if (name == "scale") return scaling(Args(n, {"v"}));
+    Args args(n, {"v"});  // mirror
+    const Vec3 v = args.vec3("v").value_or(Vec3{1, 0, 0});
+    if (!(dot(v, v) > 0)) throw Error(n.loc, "mirror(): the normal vector must not be zero");
+    return Mat4::mirror(v);
+  }
+
+  // ---- Facets: OpenSCAD's $fn/$fa/$fs (docs/facets.md) ----
+
+  static double facet_value(const std::map<std::string, double>& f, const char* key, double fallback) {
+    const auto it = f.find(key);
+    return it == f.end() ? fallback : it->second;
+  }
+  // Whether a round object with these special variables is cast as
+  // OpenSCAD's polygon (--facets).
+  bool faceted(const std::map<std::string, double>& f) const {
+    switch (options_.facets) {
+      case Facets::kExact:
+        return false;
+      case Facets::kOpenscad:
+        return true;
+      case Facets::kAuto:
+        break;
+    }
+    const double fn = facet_value(f, "$fn", 0);
+    return fn >= 3 && fn <= kMaxAutoFacets;
+  }
+  // OpenSCAD's number of sides for radius r (its defaults: $fn 0, $fa 12, $fs 2).
+  static int fragments(double r, const std::map<std::string, double>& f) {
+    return openscad_fragments(r, facet_value(f, "$fn", 0), facet_value(f, "$fs", 2),
+                              facet_value(f, "$fa", 12));
+  }
+
+  // ---- 2-D objects under linear_extrude / rotate_extrude (extrusion.hpp) ----
+
+  using Loops = std::vector<std::vector<Vec2>>;
+
+  // What an extrusion's subtree holds: whether every node has an exact
+  // extrusion, and how far its leaves reach from the axis (rotate_extrude's
+  // number of sides follows from it, as in OpenSCAD).
+  struct Scan {
+    std::string not_exact;  // the first node that has no exact extrusion ("" when all do)
+    double max_x = 0, min_x = 0;
+    Loops outlines;  // every leaf's, for linear_extrude's number of slices
+  };
+
+  Scan scan_extrusion(const scad::Node& extrusion) const {
+    Scan scan;
+    bool any = false;
+    struct Item {
+      int node;
+      Affine2 frame;
+    };
+    std::vector<Item> stack;
+    for (int c : extrusion.children) stack.push_back({c, Affine2{}});
+    while (!stack.empty()) {
+      const Item it = stack.back();
+      stack.pop_back();
+      const scad::Node& n = ast_.nodes[static_cast<size_t>(it.node)];
+      if (is_disabled(n)) continue;
+      const std::string& name = n.name;
+      Affine2 frame = it.frame;
+      if (is_transform(name)) {
+        frame = frame * Affine2::from(transform_of(n));
+      } else if (name == "circle" || name == "square" || name == "polygon") {
+        // Reach: the leaf's outline (a circle's polygon bounds it closely enough).
+        for (auto& loop : leaf_outline(n, frame)) {
+          for (const Vec2& q : loop) {
+            scan.max_x = any ? std::max(scan.max_x, q.x) : q.x;
+            scan.min_x = any ? std::min(scan.min_x, q.x) : q.x;
+            any = true;
+          }
+          scan.outlines.push_back(std::move(loop));
+        }
+      } else if (is_primitive_name(name) || name == "linear_extrude" || name == "rotate_extrude") {
+        throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects (circle, square, "
+                                       "polygon, text, ...) and 2-D operations",
+                                       name, extrusion.name));
+      } else if (!(is_group(n) || name == "render" || name == "difference" || name == "intersection" ||
+                   name == "color" || name == "material")) {
+        if (scan.not_exact.empty()) scan.not_exact = name;
+      }
+      for (int c : n.children) stack.push_back({c, frame});
+    }
+    return scan;
+  }
+
+  void extrusion(const Pending& p, const scad::Node& n, State state) {
+    if (state.ext.kind != Extrusion::Kind::kNone) {
+      const scad::Node& outer = ast_.nodes[static_cast<size_t>(state.ext.node)];
+      throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects", n.name, outer.name));
+    }
+    const bool linear = n.name == "linear_extrude";
+    const Args args = linear ? Args(n, {"height", "center", "convexity", "twist", "slices", "scale",
+                                        "segments", "file", "layer", "origin"})
+                             : Args(n, {"angle", "convexity", "file", "layer", "origin"});
+    args.number("convexity", 1);
+    const Scan scan = scan_extrusion(n);
+    // What cannot be exact, OpenSCAD meshes: a twist, a DXF file, text,
+    // offset, 2-D hulls and the like.
+    std::string why = scan.not_exact.empty() ? "" : scan.not_exact + "()";
+    if (args.has("file")) why = "a 2-D file";
+    if (linear && args.number("twist", 0) != 0) why = "twist";
+    if (!why.empty()) {
+      ++out_.stats.openscad_meshes;
+      emit_primitive(p, n, state, openscad_mesh(p.ast_node), n.name);
+      return;
+    }
+    Extrusion ext;
+    ext.node = p.ast_node;
+    if (linear) {
+      ext.kind = Extrusion::Kind::kLinear;
+      ext.height = args.number("height", 100);        // OpenSCAD's default
+      if (!(ext.height > 0) || n.children.empty()) {  // OpenSCAD makes nothing of height <= 0
+        add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+        return;
+      }
+      ext.z0 = args.boolean("center", false) ? -ext.height / 2 : 0;
+      if (const Value* v = args.get("scale")) {
+        if (v->kind == Value::Kind::Number) {
+          ext.scale_x = ext.scale_y = v->number;
+        } else {
+          const Vec3 sc = Args::vec3_of(args, *v, "scale", true, 1);
+          if (v->items.size() != 2) args.fail(*v, "scale", "a number or a vector of 2 numbers");
+          ext.scale_x = sc.x;
+          ext.scale_y = sc.y;
+        }
+        if (!(ext.scale_x >= 0 && ext.scale_y >= 0) || !std::isfinite(ext.scale_x) ||
+            !std::isfinite(ext.scale_y))
+          throw Error(v->loc, "linear_extrude(): 'scale' must not be negative");
+      }
+      // A scale that differs in x and y is not exact: OpenSCAD's slices.
+      ext.slices = openscad_linear_extrude_slices(scan.outlines, ext.height, Vec2{ext.scale_x, ext.scale_y},
+                                                  facet_value(args.facets(), "$fn", 0),
+                                                  facet_value(args.facets(), "$fs", 2));
+      if (args.has("slices") && ext.scale_x != ext.scale_y) {
+        const double slices = args.number("slices", 1);
+        if (!(slices >= 1 && slices <= 100000))
+          throw Error(args.get("slices")->loc, "linear_extrude(): 'slices' must be from 1 to 100000");
+        ext.slices = static_cast<int>(slices);
+      }
+    } else {
+      ext.kind = Extrusion::Kind::kRotate;
+      ext.angle = std::clamp(args.number("angle", 360), -360.0, 360.0);
+      if (ext.angle == 0 || n.children.empty()) {
+        add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+        return;
+      }
+      if (scan.min_x < 0 && scan.max_x > 0)
+        throw Error(n.loc, fmt::format("rotate_extrude(): the 2-D shape crosses the rotation axis (x from "
+                                       "{:g} to {:g}); all of it must lie on one side",
+                                       scan.min_x, scan.max_x));
+      if (faceted(args.facets()))
+        ext.fragments = openscad_rotate_extrude_fragments(
+            std::max(std::fabs(scan.min_x), std::fabs(scan.max_x)), ext.angle,
+            facet_value(args.facets(), "$fn", 0), facet_value(args.facets(), "$fs", 2),
+            facet_value(args.facets(), "$fa", 12));
+      ext.partial = ext.fragments == 0 && std::fabs(ext.angle) < 360;
+      if (ext.partial && scan.max_x <= 0)
+        throw Error(n.loc, "rotate_extrude(): a sweep of less than 360 degrees needs the shape at x >= 0");
+    }
+    const State outside = state;
+    state.ext = ext;
+    if (!ext.partial) {
+      const uint32_t self = add_build_node(p, BuildNode{CsgKind::kUnion, true, 0, {}});
+      push_children(n.children, self, state);
+      return;
+    }
+    // The full revolution, cut by the wedge the sweep covers.
+    const uint32_t cut = add_build_node(p, BuildNode{CsgKind::kIntersection, true, 0, {0, 0}});
+    const uint32_t body = add_node_at(cut, 0, BuildNode{CsgKind::kUnion, true, 0, {}});
+    push_children(n.children, body, state);
+    wedge(Pending{p.ast_node, cut, outside, 1}, n, outside, ext.angle);
+  }
+
+  // The points {φ in [0, angle]} (φ from +x towards +y; a negative angle
+  // sweeps clockwise, the mirror image in y): two half-spaces through the
+  // axis, intersected up to 180 degrees and joined beyond.
+  void wedge(const Pending& at, const scad::Node& n, const State& state, double angle) {
+    const double a = std::fabs(angle) * std::numbers::pi / 180, flip = angle < 0 ? -1 : 1;
+    auto half = [&](const Vec3& normal) {
+      local_offset_ = Mat4::identity();
+      last_facets_.clear();
+      Primitive h;
+      h.type = PrimitiveType::kHalfspace;
+      h.p[0] = normal.x;
+      h.p[1] = normal.y;
+      h.p[2] = normal.z;
+      h.local_box = Box::everything();
+      return h;
+    };
+    const Vec3 start{0, -flip, 0};  // y >= 0: where the sweep begins
+    if (std::fabs(angle) == 180) {
+      emit_primitive(at, n, state, half(start), "halfspace");
+      return;
+    }
+    const Vec3 end{-std::sin(a), flip * std::cos(a), 0};  // the side of the end plane the sweep came from
+    const CsgKind kind = a < std::numbers::pi ? CsgKind::kIntersection : CsgKind::kUnion;
+    const uint32_t w = add_node_at(at.parent, at.child_slot, BuildNode{kind, true, 0, {0, 0}});
+    emit_primitive(Pending{at.ast_node, w, state, 0}, n, state, half(start), "halfspace");
+    emit_primitive(Pending{at.ast_node, w, state, 1}, n, state, half(end), "halfspace");
+  }
+
+  // A 2-D leaf's outline(s) in the extrusion's plane: a circle as
+  // OpenSCAD's polygon, a square's corners, a polygon's paths.
+  Loops leaf_outline(const scad::Node& n, const Affine2& frame) const {
+    Loops loops;
+    if (n.name == "circle") {
+      const Args args(n, {"r", "d"});
+      const double r = circle_radius(args);
+      if (r > 0) loops.push_back(openscad_circle(r, fragments(r, args.facets())));
+    } else if (n.name == "square") {
+      const Args args(n, {"size", "center"});
+      const auto [sx, sy] = square_size(args);
+      if (sx > 0 && sy > 0) {
+        const double x0 = args.boolean("center", false) ? -sx / 2 : 0,
+                     y0 = args.boolean("center", false) ? -sy / 2 : 0;
+        loops.push_back({{x0, y0}, {x0 + sx, y0}, {x0 + sx, y0 + sy}, {x0, y0 + sy}});
+      }
+    } else {
+      loops = polygon_loops(Args(n, {"points", "paths", "convexity"}));
+    }
+    for (auto& loop : loops)
+      for (Vec2& q : loop) {
+        double x = 0, y = 0;
+        frame.apply(q.x, q.y, x, y);
+        q = {x, y};
+      }
+    return loops;
+  }
+
+  static double circle_radius(const Args& args) {
+    double r = args.number("r", 1);
+    check_size(r, args, "r");
+    if (args.has("d")) r = args.number("d", 2) / 2;
+    check_size(r, args, args.has("d") ? "d" : "r");
+    return r;
+  }
+
+  static std::pair<double, double> square_size(const Args& args) {
+    double sx = 1, sy = 1;
+    if (const Value* v = args.get("size")) {
+      if (v->kind == Value::Kind::Number) {
+        sx = sy = v->number;
+      } else {
+        if (v->kind != Value::Kind::Vector || v->items.size() != 2)
+          args.fail(*v, "size", "a number or [x, y]");
+        const Vec3 s = Args::vec3_of(args, *v, "size", true, 0);
+        sx = s.x;
+        sy = s.y;
+      }
+    }
+    check_size(sx, args, "size");
+    check_size(sy, args, "size");
+    return {sx, sy};
+  }
+
+  // polygon(points, paths): one loop of all the points, or one per path
+  // (the first outlines, the others cut holes: OpenSCAD's even-odd rule).
+  static Loops polygon_loops(const Args& args) {
+    const Value* pts = args.get("points");
+    if (!pts) throw Error(args.node().loc, "polygon(): 'points' is required");
+    if (pts->kind != Value::Kind::Vector) args.fail(*pts, "points", "a vector of [x, y] points");
+    std::vector<Vec2> points;
+    points.reserve(pts->items.size());
+    for (const Value& q : pts->items) {
+      const Vec3 v = Args::vec3_of(args, q, "points", true, 0);
+      if (!std::isfinite(v.x) || !std::isfinite(v.y))
+        throw Error(q.loc, "polygon(): every point must be finite");
+      points.push_back({v.x, v.y});
+    }
+    Loops loops;
+    const Value* paths = args.get("paths");
+    if (!paths) {
+      if (points.size() >= 3) loops.push_back(std::move(points));
+      return loops;
+    }
+    if (paths->kind != Value::Kind::Vector) args.fail(*paths, "paths", "a vector of index vectors");
+    for (size_t k = 0; k < paths->items.size(); ++k) {
+      const Value& path = paths->items[k];
+      if (path.kind != Value::Kind::Vector) args.fail(path, "paths", "a vector of index vectors");
+      std::vector<Vec2> loop;
+      for (const Value& i : path.items) {
+        if (i.kind != Value::Kind::Number || i.number < 0 || i.number != std::floor(i.number) ||
+            i.number >= static_cast<double>(points.size()))
+          throw Error(i.loc, fmt::format("polygon(): path {} has an index that is not a point number 0..{}",
+                                         k, points.empty() ? 0 : points.size() - 1));
+        loop.push_back(points[static_cast<size_t>(i.number)]);
+      }
+      if (loop.size() >= 3) loops.push_back(std::move(loop));
+    }
+    return loops;
+  }
+
+  // The primitive of one exact 2-D leaf under the extrusion `ext`.
+  std::optional<Primitive> leaf_2d(const scad::Node& n, const Extrusion& ext) {
+    local_offset_ = Mat4::identity();
+    const bool linear = ext.kind == Extrusion::Kind::kLinear;
+    const Affine2& f = ext.frame;
+    Primitive prim;
+    if (n.name == "circle") {
+      const Args args(n, {"r", "d"});
+      last_facets_ = args.facets();
+      const double r = circle_radius(args);
+      if (!(r > 0)) return std::nullopt;
+      if (!faceted(args.facets()) && linear && ext.scale_x == ext.scale_y) {
+        // A cone frustum, sheared when the scale moves the centre.
+        prim.type = PrimitiveType::kCylinder;
+        prim.p[0] = ext.height;
+        prim.p[1] = r;
+        prim.p[2] = r * ext.scale_x;
+        const double rmax = std::max(prim.p[1], prim.p[2]);
+        prim.local_box = {{-rmax, -rmax, 0}, {rmax, rmax, ext.height}};
+        local_offset_ = extruded_circle_frame(f, ext.scale_x, ext.height, ext.z0);
+        return prim;
+      }
+      if (!faceted(args.facets()) && !linear && ext.fragments == 0 && f.is_similarity()) {
+        // A torus: the circle's centre sweeps the major circle.
+        const double cx = f.tx, rr = r * std::sqrt(std::fabs(f.det()));
+        if (std::fabs(cx) < rr * (1 - 1e-12))
+          throw Error(n.loc, fmt::format("circle() under rotate_extrude(): the circle (centre x {:g}, radius "
+                                         "{:g}) crosses the rotation axis",
+                                         cx, rr));
+        prim.type = PrimitiveType::kTorus;
+        prim.p[0] = std::fabs(cx);
+        prim.p[1] = rr;
+        const double e = prim.p[0] + rr;
+        prim.local_box = {{-e, -e, -rr}, {e, e, rr}};
+        local_offset_ = Mat4::translate({0, 0, f.ty});
+        return prim;
+      }
+    } else if (n.name == "square" && linear && ext.scale_x == 1 && ext.scale_y == 1) {
+      const Args args(n, {"size", "center"});
+      last_facets_ = args.facets();
+      const auto [sx, sy] = square_size(args);
+      if (!(sx > 0 && sy > 0)) return std::nullopt;
+      prim.type = PrimitiveType::kBlock;
+      const Vec3 size{sx, sy, ext.height};
+      prim.local_box = args.boolean("center", false)
+                           ? Box{{-sx / 2, -sy / 2, 0}, {sx / 2, sy / 2, ext.height}}
+                           : Box{{0, 0, 0}, size};
+      local_offset_ = extruded_frame(f, ext.z0);
+      return prim;
+    } else {
+      last_facets_ = Args(n, {"points", "paths", "convexity", "size", "center", "r", "d"}).facets();
+    }
+    Loops loops = leaf_outline(n, f);
+    if (loops.empty()) return std::nullopt;
+    if (linear) {
+      local_offset_ = Mat4::translate({0, 0, ext.z0});
+      return faceted_mesh(
+          openscad_linear_extrude_mesh(loops, ext.height, false, Vec2{ext.scale_x, ext.scale_y}, ext.slices));
+    }
+    // rotate_extrude: a shape at x <= 0 sweeps the same solid as its mirror
+    // image (the wedge, which would differ, asks for x >= 0).
+    double max_x = 0, min_x = 0;
+    for (const auto& loop : loops)
+      for (const Vec2& q : loop) {
+        max_x = std::max(max_x, q.x);
+        min_x = std::min(min_x, q.x);
+      }
+    if (min_x < 0 && max_x > 0)
+      throw Error(n.loc,
+                  fmt::format("{}() under rotate_extrude(): the shape crosses the rotation axis (x from "
+                              "{:g} to {:g})",
+                              n.name, min_x, max_x));
+    if (min_x < 0)
+      for (auto& loop : loops)
+        for (Vec2& q : loop) q.x = -q.x;
+    if (ext.fragments > 0) return faceted_mesh(openscad_rotate_extrude_mesh(loops, ext.angle, ext.fragments));
+    return revolve_primitive(n, loops);
+  }
+
+  std::optional<Primitive> revolve_primitive(const scad::Node& n, const Loops& loops);
+
+  // ---- resize(newsize, auto): a scale from the child's real bounds ----
+
+  void resize(const Pending& p, const scad::Node& n, State state) {
+    const Args args(n, {"newsize", "auto", "convexity"});
+    args.number("convexity", 1);
+    Vec3 newsize{0, 0, 0};
+    if (const Value* v = args.get("newsize")) {
+      if (v->kind == Value::Kind::Number)
+        newsize = {v->number, v->number, v->number};
+      else
+        newsize = Args::vec3_of(args, *v, "newsize", true, 0);
+      for (int i = 0; i < 3; ++i)
+        if (!(newsize[i] >= 0) || !std::isfinite(newsize[i]))
+          throw Error(v->loc, "resize(): every 'newsize' must be a finite size >= 0 (0 keeps that axis)");
+    }
+    bool autosize[3] = {false, false, false};
+    if (const Value* v = args.get("auto")) {
+      if (v->kind == Value::Kind::Bool || v->kind == Value::Kind::Number) {
+        autosize[0] = autosize[1] = autosize[2] = args.boolean("auto", false);
+      } else if (v->kind == Value::Kind::Vector && (v->items.size() == 2 || v->items.size() == 3)) {
+        for (size_t i = 0; i < v->items.size(); ++i) {
+          const Value& item = v->items[i];
+          if (item.kind == Value::Kind::Bool)
+            autosize[i] = item.boolean;
+          else if (item.kind == Value::Kind::Number)
+            autosize[i] = item.number != 0;
+          else
+            args.fail(*v, "auto", "true, false or a vector of them");
+        }
+      } else {
+        args.fail(*v, "auto", "true, false or a vector of them");
+      }
+    }
+    if (newsize.x > 0 || newsize.y > 0 || newsize.z > 0) {
+      const Box b = child_bounds(p.ast_node);
+      if (!b.empty()) {
+        if (!b.bounded()) throw Error(n.loc, "resize(): the child is unbounded (a half-space)");
+        // OpenSCAD's rule: each given size sets its axis's scale; an axis
+        // of size 0 keeps scale 1, or with auto takes the scale of the
+        // largest size given.
+        const Vec3 size = b.hi - b.lo;
+        Vec3 scale{1, 1, 1};
+        int largest = 0;
+        for (int i = 0; i < 3; ++i) {
+          if (newsize[i] > newsize[largest]) largest = i;
+          if (newsize[i] > 0) {
+            if (!(size[i] > 0))
+              throw Error(n.loc, fmt::format("resize(): the child has no extent along {}, so it cannot be "
+                                             "made {:g} long",
+                                             "xyz"[i], newsize[i]));
+            scale[i] = newsize[i] / size[i];
+          }
+        }
+        for (int i = 0; i < 3; ++i)
+          if (autosize[i] && newsize[i] == 0) scale[i] = scale[largest];
+        state.world_from_local = checked(state.world_from_local * Mat4::scale(scale), n);
+      }
+    }
+    const uint32_t self = add_build_node(p, BuildNode{CsgKind::kUnion, true, 0, {}});
+    push_children(n.children, self, state);
+  }
+
+  // The real bounds of a node's children in its own frame: they are built
+  // on their own and measured by casting rays (tight_bounds).
+  Box child_bounds(int ast_node) const {
+    scad::Ast sub;
+    sub.file = ast_.file;
+    std::vector<std::pair<int, int>> stack;  // (old node, new parent)
+    const scad::Node& root = ast_.nodes[static_cast<size_t>(ast_node)];
+    for (size_t i = root.children.size(); i-- > 0;) stack.push_back({root.children[i], -1});
+    while (!stack.empty()) {
+      const auto [old_index, parent] = stack.back();
+      stack.pop_back();
+      const int index = static_cast<int>(sub.nodes.size());
+      scad::Node copy = ast_.nodes[static_cast<size_t>(old_index)];
+      copy.parent = parent;
+      const std::vector<int> children = std::move(copy.children);
+      copy.children.clear();
+      sub.nodes.push_back(std::move(copy));
+      if (parent < 0)
+        sub.roots.push_back(index);
+      else
+        sub.nodes[static_cast<size_t>(parent)].children.push_back(index);
+      for (size_t i = children.size(); i-- > 0;) stack.push_back({children[i], index});
+    }
+    Scene::Impl part;
+    SceneBuilder builder(sub, options_, part);
+    builder.build();
+    if (part.bounds.empty) return Box{};
+    const Box loose{part.bounds.lo, part.bounds.hi};
+    if (!part.bounds.bounded) return loose;
+    return tight_bounds(part.tree, loose);
+  }
+
+  // ---- What cannot be exact: meshed by OpenSCAD ----
+
+  // The file argument of import() and surface() as openscad must see it
+  // from a temporary directory: relative to the scene file.
+  std::string beside_scene(const std::string& file) const {
+    const std::string& scene_file = *ast_.file;
+    const size_t slash = scene_file.find_last_of('/');
+    std::string path = file;
+    if (!file.empty() && file[0] != '/')
+      path = (slash == std::string::npos ? std::string() : scene_file.substr(0, slash + 1)) + file;
+    std::error_code ec;
+    const std::filesystem::path absolute = std::filesystem::absolute(path, ec);
+    return ec ? path : absolute.string();
+  }
+
+  // The subtree at `ast_node` meshed by openscad, as a mesh primitive in the
+  // node's frame. The same text (a module used many times) is meshed once.
+  std::optional<Primitive> openscad_mesh(int ast_node) {
+    local_offset_ = Mat4::identity();
+    last_facets_.clear();
+    const scad::Node& n = ast_.nodes[static_cast<size_t>(ast_node)];
+    // Without the node's own modifiers: openscad would leave out a '%' node.
+    std::string text =
+        scad::write_subtree(ast_, ast_node, [&](const std::string& f) { return beside_scene(f); });
+    text.erase(0, n.modifiers.size());
+    auto it = openscad_meshes_.find(text);
+    if (it == openscad_meshes_.end()) {
+      MeshData data = mesh_with_openscad(text, n.loc, n.name);
+      std::optional<uint32_t> mesh;
+      if (!data.triangles.empty()) {
+        mesh = static_cast<uint32_t>(out_.tree.meshes.size());
+        out_.tree.meshes.emplace_back(std::move(data.vertices), std::move(data.triangles),
+                                      std::move(data.face_of));
+      }
+      it = openscad_meshes_.emplace(std::move(text), mesh).first;
+    }
+    if (!it->second) return std::nullopt;
+    Primitive prim;
+    prim.type = PrimitiveType::kMesh;
+    prim.mesh = *it->second;
+    prim.local_box = out_.tree.meshes[prim.mesh].bounds();
+    out_.stats.open_edges += static_cast<int>(out_.tree.meshes[prim.mesh].boundary_edges());
+    return prim;
   }
 
   // "difference[0]/cube[1]": names and child positions from the root, the
@@ -637,6 +1249,7 @@ class SceneBuilder {
       check_size(r, args, "r");
       if (args.has("d")) r = args.number("d", 2) / 2;
       if (!check_size(r, args, args.has("d") ? "d" : "r")) return std::nullopt;
+      if (faceted(args.facets())) return faceted_mesh(openscad_sphere_mesh(r, fragments(r, args.facets())));
       prim.type = PrimitiveType::kSphere;
       prim.p[0] = r;
       prim.local_box = {{-r, -r, -r}, {r, r, r}};
@@ -655,6 +1268,9 @@ class SceneBuilder {
       // Every size given must be valid, even one that another overrides.
       for (const char* key : {"r", "d", "r1", "r2", "d1", "d2"}) check_size(args.number(key, 0), args, key);
       if (!ok_h || (r1 == 0 && r2 == 0)) return std::nullopt;
+      if (faceted(args.facets()))
+        return faceted_mesh(openscad_cylinder_mesh(r1, r2, h, args.boolean("center", false),
+                                                   fragments(std::max(r1, r2), args.facets())));
       prim.type = PrimitiveType::kCylinder;
       prim.p[0] = h;
       prim.p[1] = r1;
@@ -729,9 +1345,6 @@ class SceneBuilder {
       return polyhedron(Args(n, {"points", "faces", "convexity", "triangles", "surface"}));
     if (name == "import")
       return import_mesh(Args(n, {"file", "convexity", "layer", "origin", "scale", "timestamp"}));
-    if (is_later_feature(name))
-      throw Error(n.loc,
-                  fmt::format("{}() is not supported yet (only 3-D primitives and operators are)", name));
     throw Error(n.loc, fmt::format("unknown node '{}'", name));
   }
 
@@ -773,6 +1386,12 @@ class SceneBuilder {
     // polygons), never weighed as a solid.
     if (args.boolean("surface", false)) surface_meshes_.insert(prim.mesh);
     return prim;
+  }
+
+  // A round primitive as OpenSCAD's polygon mesh (--facets).
+  std::optional<Primitive> faceted_mesh(MeshData m) {
+    if (m.triangles.empty()) return std::nullopt;
+    return mesh_primitive(Mesh(std::move(m.vertices), std::move(m.triangles), std::move(m.face_of)));
   }
 
   // The primitive of a triangle mesh (polyhedron, import): crossing parity
@@ -846,7 +1465,13 @@ class SceneBuilder {
   Mat4 local_offset_;                  // set by primitive(): its local frame within the node's frame
   std::vector<int> position_;          // AST node -> index among its siblings
   std::set<uint32_t> surface_meshes_;  // meshes given surface = true
+  std::map<std::string, std::optional<uint32_t>> openscad_meshes_;  // subtree text -> mesh (none: empty)
 };
+
+std::optional<Primitive> SceneBuilder::revolve_primitive(const scad::Node& n, const Loops& loops) {
+  (void)loops;
+  throw Error(n.loc, "rotate_extrude() of a polygon: not yet");
+}
 
 }  // namespace
 }  // namespace raycast

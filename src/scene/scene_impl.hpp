@@ -7,6 +7,7 @@
 
 #include "csg/csg_tree.hpp"
 #include "io/image.hpp"
+#include "io/mesh_io.hpp"
 #include "raycast/scene.hpp"
 #include "render/texture.hpp"
 
@@ -28,6 +29,7 @@ struct Scene::Impl {
 
 struct BuildOptions {
   bool union_bvh = true;  // false: unions scan their children in order (tests compare the two)
+  Facets facets = Facets::kAuto;
 };
 
 /// Builds a scene from scene-language text (src/scene/scene_builder.cpp).
@@ -37,7 +39,13 @@ std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::strin
 /// Builds a scene from a .scad file by running openscad (src/scene/openscad_input.cpp);
 /// `defines` are NAME=VALUE, passed on as -D.
 std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
-                                                  const std::vector<std::string>& defines);
+                                                  const std::vector<std::string>& defines,
+                                                  const BuildOptions& options = {});
+
+/// Meshes CSG-tree text with openscad (`openscad -o part.off part.csg`), for
+/// the nodes that cannot be exact (hull, minkowski, offset, text, ...);
+/// errors are located at `where` and name `node`.
+MeshData mesh_with_openscad(const std::string& csg_text, const FileLoc& where, std::string_view node);
 
 /// Builds a scene from NFF text (src/scene/nff_scene.cpp).
 std::shared_ptr<Scene::Impl> build_nff_scene(std::string_view text, const std::string& file_name);

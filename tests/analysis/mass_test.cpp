@@ -195,3 +195,20 @@ TEST(Mass, FixedResolutionAndThreadsGiveTheSameAnswer) {
 
 }  // namespace
 }  // namespace raycast
+
+namespace raycast {
+namespace {
+
+// A rotated block's footprint narrows to a corner between two rows of
+// samples: the corners are sample points, so nothing near them is lost
+// (this lost 7e-5 of the volume at 45 degrees, reporting 1.6e-8).
+TEST(Mass, RotatedBlocksLoseNothingAtTheirCorners) {
+  for (const char* text : {"rotate([0, 0, 30]) cube([3, 4, 2]);", "rotate([0, 0, 45]) cube([3, 4, 2]);",
+                           "rotate([10, 20, 45]) cube([3, 4, 2]);"}) {
+    const MassProperties m = weigh(text);
+    expect_estimate(m.volume, 24, 1e-7, text);
+  }
+}
+
+}  // namespace
+}  // namespace raycast

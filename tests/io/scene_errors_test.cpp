@@ -38,7 +38,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"cube(sise = 1);", "bad.csg:1:6: unknown argument 'sise' for cube()"},
         BadScene{"cube(1, true, 3);", "at most 2 positional"},
         BadScene{"cube(size = 1, size = 2);", "given twice"},
-        BadScene{"linear_extrude(height = 1) square(1);", "not supported yet"},
+        BadScene{"square(1);", "is a 2-D object"},
+        BadScene{"linear_extrude(height = 1) cube(1);", "an extrusion takes 2-D objects"},
+        BadScene{"rotate_extrude() translate([-1, 0]) square(2);", "crosses the rotation axis"},
+        BadScene{"rotate_extrude() translate([1, 0]) circle(2);", "crosses the rotation axis"},
+        BadScene{"linear_extrude(height = 1) polygon(points = [[0, 0], [1, 0], [0, 1]], paths = [[0, 1, 5]]);",
+                 "not a point number"},
+        BadScene{"linear_extrude(height = 1, scale = -1) square(1);", "must not be negative"},
+        BadScene{"linear_extrude(height = 1) scale([0, 1]) square(1);", "flattens the 2-D object"},
+        BadScene{"resize([-1, 0, 0]) cube(1);", "finite size >= 0"},
+        BadScene{"resize([10, 0, 0]) halfspace();", "unbounded"},
         // Wrong types and counts
         BadScene{"cube(size = \"big\");",
                  "bad.csg:1:13: cube(): 'size' must be a vector of 3 numbers, found a string"},
@@ -120,7 +129,10 @@ TEST(SceneErrors, AcceptsWhatOpenscadWrites) {
   )";
   EXPECT_EQ(load_error(text), "");
   const Scene scene = Scene::from_string(text);
-  EXPECT_EQ(scene.primitive_count(), 3);  // % and * subtrees are not part of the solid
+  // '*' subtrees are left out; '%' ones are drawn, not part of the solid.
+  ASSERT_EQ(scene.primitive_count(), 4);
+  EXPECT_TRUE(scene.primitive(3).background);
+  EXPECT_FALSE(scene.primitive(0).background);
   EXPECT_EQ(scene.primitive(1).facets.at("$fa"), 12);
   EXPECT_NEAR(scene.materials()[scene.primitive(2).material].color.r, 1, 0);
 }
