@@ -74,7 +74,7 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
         finished = true;
       } else if (node.kind == CsgKind::kPrimitive) {
         if (!enabled || (*enabled)[node.primitive])
-          intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.meshes, ray.origin,
+          intersect_primitive(tree.primitives[node.primitive], node.primitive, tree.shapes(), ray.origin,
                               ray.dir, t0, t1, tol, acc);
         finished = true;
       } else {
@@ -292,8 +292,8 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
   // (No box test here: the leaf's lane box was just tested, and a
   // primitive's crossings do not depend on the range it is given.)
   scratch_.clear();
-  return first_span(tree.primitives[n.primitive], n.primitive, tree.meshes, ray.origin, ray.dir, t0, t1, tol,
-                    scratch_, out);
+  return first_span(tree.primitives[n.primitive], n.primitive, tree.shapes(), ray.origin, ray.dir, t0, t1,
+                    tol, scratch_, out);
 }
 
 bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any_only, Span& hit,

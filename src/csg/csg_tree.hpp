@@ -30,6 +30,7 @@ struct CsgTree {
   std::vector<CsgNode> nodes;  // nodes[0] is the root; empty vector = empty scene
   std::vector<Primitive> primitives;
   std::vector<Mesh> meshes;
+  std::vector<RevolveProfile> profiles;  // kRevolve primitives' profiles (Primitive::mesh indexes them)
   // Every union's binary hierarchy, one after another; leaves list CSG node
   // indices in bvh_items (a leaf's `first` indexes bvh_items).
   std::vector<BvhNode> bvh;
@@ -47,7 +48,23 @@ struct CsgTree {
   std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, when there are several
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
   uint32_t depth = 0;                   // longest root-to-leaf path, in nodes
+
+  /// The meshes and profiles that the primitives refer to.
+  PrimitiveShapes shapes() const { return {meshes, profiles}; }
 };
+
+/// A kRevolve primitive of the profile, which is moved into tree.profiles:
+/// type, local_box (the profile's [-rmax, rmax]² × [zmin, zmax]) and the
+/// profile index (Primitive::mesh) are set; the caller sets the transform
+/// (xf), nudge, world_box, material and node as for any other primitive.
+inline Primitive make_revolve_primitive(CsgTree& tree, RevolveProfile profile) {
+  Primitive prim;
+  prim.type = PrimitiveType::kRevolve;
+  prim.local_box = profile.local_box;
+  prim.mesh = static_cast<uint32_t>(tree.profiles.size());
+  tree.profiles.push_back(std::move(profile));
+  return prim;
+}
 
 /// Builds a binned-SAH BVH over the children of every union with at least
 /// `min_children` bounded children (a sphereflake is one union of

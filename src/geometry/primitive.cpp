@@ -26,6 +26,8 @@ std::string_view primitive_type_name(PrimitiveType type) {
       return "quadric";
     case PrimitiveType::kMesh:
       return "polyhedron";
+    case PrimitiveType::kRevolve:
+      return "revolve";
   }
   return "?";
 }
@@ -42,6 +44,8 @@ std::string face_name(PrimitiveType type, uint32_t face) {
                        : (face <= 6 ? fmt::format("bounds {}", kBoxFaces[face - 1]) : "?");
     case PrimitiveType::kMesh:
       return fmt::format("triangle {}", face);
+    case PrimitiveType::kRevolve:
+      return fmt::format("edge {}", face);
     case PrimitiveType::kHalfspace:
       return "plane";
     case PrimitiveType::kSphere:
@@ -326,7 +330,7 @@ void intersect_mesh(const Mesh& mesh, uint32_t id, const Vec3& o, const Vec3& d,
 
 }  // namespace
 
-void intersect_primitive(const Primitive& prim, uint32_t id, const std::vector<Mesh>& meshes, const Vec3& wo,
+void intersect_primitive(const Primitive& prim, uint32_t id, PrimitiveShapes shapes, const Vec3& wo,
                          const Vec3& wd, double t0, double t1, const SpanTolerance& tol, SpanList& out) {
   out.clear();
   const Vec3 o = prim.xf.local_from_world.point(wo);
@@ -351,27 +355,29 @@ void intersect_primitive(const Primitive& prim, uint32_t id, const std::vector<M
       intersect_quadric(prim, id, o, d, t0, t1, tol, out);
       break;
     case PrimitiveType::kMesh:
-      intersect_mesh(meshes[prim.mesh], id, o, d, t0, t1, tol, out);
+      intersect_mesh(shapes.meshes[prim.mesh], id, o, d, t0, t1, tol, out);
+      break;
+    case PrimitiveType::kRevolve:
+      intersect_revolve(shapes.profiles[prim.mesh], id, o, d, prim.nudge, t0, t1, tol, out);
       break;
   }
 }
 
-bool first_span(const Primitive& prim, uint32_t id, const std::vector<Mesh>& meshes, const Vec3& wo,
-                const Vec3& wd, double t0, double t1, const SpanTolerance& tol, SpanList& scratch,
-                Span& out) {
+bool first_span(const Primitive& prim, uint32_t id, PrimitiveShapes shapes, const Vec3& wo, const Vec3& wd,
+                double t0, double t1, const SpanTolerance& tol, SpanList& scratch, Span& out) {
   if (prim.type == PrimitiveType::kSphere) {
     // The common case of big unions (sphereflakes, SPD scenes), without a list.
     const Vec3 o = prim.xf.local_from_world.point(wo);
     const Vec3 d = prim.xf.local_from_world.direction(wd);
     return sphere_span(prim, id, o, d, t0, t1, out) && SpanList::long_enough(out, tol);
   }
-  intersect_primitive(prim, id, meshes, wo, wd, t0, t1, tol, scratch);
+  intersect_primitive(prim, id, shapes, wo, wd, t0, t1, tol, scratch);
   if (scratch.empty()) return false;
   out = scratch.front();
   return true;
 }
 
-Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t face, const Vec3& wp) {
+Vec3 primitive_normal(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& wp) {
   const Vec3 p = prim.xf.local_from_world.point(wp);
   Vec3 n{0, 0, 1};
   switch (prim.type) {
@@ -419,13 +425,16 @@ Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, ui
       break;
     }
     case PrimitiveType::kMesh:
-      n = meshes[prim.mesh].triangle_normal(face);
+      n = shapes.meshes[prim.mesh].triangle_normal(face);
+      break;
+    case PrimitiveType::kRevolve:
+      n = revolve_normal(shapes.profiles[prim.mesh], face, p);
       break;
   }
   return prim.xf.normal_to_world(n);
 }
 
-bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& meshes, const Vec3& p) {
+bool primitive_contains_local(const Primitive& prim, PrimitiveShapes shapes, const Vec3& p) {
   const Box& b = prim.local_box;
   switch (prim.type) {
     case PrimitiveType::kBlock:
@@ -447,10 +456,12 @@ bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& me
     case PrimitiveType::kMesh: {
       // Parity of crossings along +x (a ray from the point).
       int count = 0;
-      meshes[prim.mesh].for_each_crossing(p, {1, 0.3137, 0.1713}, 0, kInf,
-                                          [&](double, uint32_t) { ++count; });
+      shapes.meshes[prim.mesh].for_each_crossing(p, {1, 0.3137, 0.1713}, 0, kInf,
+                                                 [&](double, uint32_t) { ++count; });
       return (count & 1) != 0;
     }
+    case PrimitiveType::kRevolve:
+      return revolve_contains(shapes.profiles[prim.mesh], p);
   }
   return false;
 }

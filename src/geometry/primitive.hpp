@@ -7,11 +7,13 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string_view>
 #include <vector>
 
 #include "csg/span_list.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/revolve.hpp"
 #include "math/box.hpp"
 
 namespace raycast {
@@ -25,6 +27,7 @@ enum class PrimitiveType : uint8_t {
   kQuadric,    // POV-Ray's quadric A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J < 0,
                // p[0..9] = A..J, clipped by the local box; face 0 the quadric, 1..6 the box faces
   kMesh,       // closed triangle mesh `mesh`; face = triangle index (Mesh::face_of gives the polygon)
+  kRevolve,    // solid of revolution of profile `mesh` (CsgTree::profiles) around Z; face = profile edge
 };
 
 std::string_view primitive_type_name(PrimitiveType type);
@@ -37,7 +40,7 @@ struct Primitive {
   Box local_box;  // local bounds (infinite for a half-space)
   Box world_box;  // world bounds, from local_box under xf
   double p[10] = {};
-  uint32_t mesh = 0;      // kMesh: index into the scene's meshes
+  uint32_t mesh = 0;      // kMesh: index into the scene's meshes; kRevolve: into its profiles
   uint32_t material = 0;  // index into the scene's materials
   uint32_t node = 0;      // the scene node it came from (names, paths, source location)
   bool surface = false;   // kMesh drawn as a surface (CsgTree::surfaces): no inside to pass through
@@ -56,22 +59,36 @@ inline constexpr Vec3 kWorldNudge{0.5773502691896258, 0.4472135954999579, 0.6830
 /// moved along `nudge`, lies on the inside of a lower (lo) or upper bound.
 inline bool nudged_inside(double nudge, bool lower_bound) { return lower_bound ? nudge > 0 : nudge < 0; }
 
+/// The shared shape data that primitives refer to by index (Primitive::mesh):
+/// the meshes of kMesh and the profiles of kRevolve. Two spans, cheap to pass
+/// by value; a CsgTree gives its own with CsgTree::shapes(). Implicit from a
+/// vector of meshes alone, for callers with no revolve.
+struct PrimitiveShapes {
+  std::span<const Mesh> meshes;
+  std::span<const RevolveProfile> profiles;
+
+  PrimitiveShapes() = default;
+  PrimitiveShapes(const std::vector<Mesh>& m) : meshes(m) {}  // NOLINT(google-explicit-constructor)
+  PrimitiveShapes(const std::vector<Mesh>& m, const std::vector<RevolveProfile>& p)
+      : meshes(m), profiles(p) {}
+};
+
 /// Fills `out` with every span of the world ray inside the primitive with t in
 /// [t0, t1]; a span cut off by t0 or t1 has SurfaceRef::kNone at that end.
 /// `id` is the primitive's own index, recorded in the surface references.
-void intersect_primitive(const Primitive& prim, uint32_t id, const std::vector<Mesh>& meshes, const Vec3& o,
+void intersect_primitive(const Primitive& prim, uint32_t id, PrimitiveShapes shapes, const Vec3& o,
                          const Vec3& d, double t0, double t1, const SpanTolerance& tol, SpanList& out);
 
 /// The first span of intersect_primitive's answer, the same to the bit;
 /// false when there is none. `scratch` is working memory.
-bool first_span(const Primitive& prim, uint32_t id, const std::vector<Mesh>& meshes, const Vec3& o,
-                const Vec3& d, double t0, double t1, const SpanTolerance& tol, SpanList& scratch, Span& out);
+bool first_span(const Primitive& prim, uint32_t id, PrimitiveShapes shapes, const Vec3& o, const Vec3& d,
+                double t0, double t1, const SpanTolerance& tol, SpanList& scratch, Span& out);
 
 /// Outward unit normal in world space at world point `p` on face `face`.
-Vec3 primitive_normal(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t face, const Vec3& p);
+Vec3 primitive_normal(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& p);
 
 /// Inside test in the local frame (used by tests and by classification of
 /// sub-intervals): true when the local point is strictly inside.
-bool primitive_contains_local(const Primitive& prim, const std::vector<Mesh>& meshes, const Vec3& p);
+bool primitive_contains_local(const Primitive& prim, PrimitiveShapes shapes, const Vec3& p);
 
 }  // namespace raycast

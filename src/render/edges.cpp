@@ -85,8 +85,8 @@ struct Caster {
   uint64_t rays = 0;
 };
 
-bool planar_face(PrimitiveType type, uint32_t face) {
-  switch (type) {
+bool planar_face(const Primitive& prim, const PrimitiveShapes& shapes, uint32_t face) {
+  switch (prim.type) {
     case PrimitiveType::kBlock:
     case PrimitiveType::kHalfspace:
     case PrimitiveType::kMesh:
@@ -97,6 +97,10 @@ bool planar_face(PrimitiveType type, uint32_t face) {
     case PrimitiveType::kSphere:
     case PrimitiveType::kTorus:
       return false;
+    case PrimitiveType::kRevolve: {  // an edge of constant z sweeps a plane
+      const auto& edges = shapes.profiles[prim.mesh].edges;
+      return face < edges.size() && edges[face].kind == RevolveEdge::Kind::kAnnulus;
+    }
   }
   return false;
 }
@@ -232,7 +236,7 @@ class EdgeFinder {
     }
     const Primitive& prim = scene_.tree.primitives[ref.primitive];
     const Vec3 p = o + t * d;
-    Vec3 n = normalize(primitive_normal(prim, scene_.tree.meshes, ref.face, p));
+    Vec3 n = normalize(primitive_normal(prim, scene_.tree.shapes(), ref.face, p));
     if ((dot(n, d) > 0) == entry) n = -n;
     l.primitive = ref.primitive;
     l.face = prim.type == PrimitiveType::kMesh ? scene_.tree.meshes[prim.mesh].face_of(ref.face) : ref.face;
@@ -241,7 +245,7 @@ class EdgeFinder {
     l.n[2] = static_cast<float>(n.z);
     const double c = std::fabs(dot(n, d));
     l.slope = static_cast<float>(std::min(1e6, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-6)));
-    if (planar_face(prim.type, ref.face)) l.plane = dot(n, p);
+    if (planar_face(prim, scene_.tree.shapes(), ref.face)) l.plane = dot(n, p);
     out.push_back(l);
   }
 

@@ -103,7 +103,7 @@ struct Tracer {
     const Texture& tex = scene->textures[prim.material];
     const Color base = m.color;
     if (tex.kind == Texture::Kind::kNone) return rgb(base);
-    const Uv uv = primitive_uv(prim, scene->tree.meshes, face, prim.xf.local_from_world.point(p));
+    const Uv uv = primitive_uv(prim, scene->tree.shapes(), face, prim.xf.local_from_world.point(p));
     return rgb(sample_texture(tex, scene->images, uv, base));
   }
 
@@ -127,7 +127,7 @@ struct Tracer {
       if (!s.out.is_surface()) return {0, 0, 0};  // an unbounded solid: no light comes through
       const Vec3 q = p + s.t_out * d;
       const Primitive& prim = scene->tree.primitives[s.out.primitive];
-      Vec3 n = primitive_normal(prim, scene->tree.meshes, s.out.face, q);
+      Vec3 n = primitive_normal(prim, scene->tree.shapes(), s.out.face, q);
       if (dot(n, d) < 0) n = -n;  // outward at an exit
       const double cos_i = dot(d, n);
       const double k = 1 - ior * ior * (1 - cos_i * cos_i);
@@ -148,7 +148,7 @@ struct Tracer {
     if (!span.in.is_surface()) return {0, 0, 0};  // the eye is inside a solid
     const Vec3 p = o + span.t_in * d;
     const Primitive& prim = scene->tree.primitives[span.in.primitive];
-    Vec3 n = primitive_normal(prim, scene->tree.meshes, span.in.face, p);
+    Vec3 n = primitive_normal(prim, scene->tree.shapes(), span.in.face, p);
     if (dot(n, d) > 0) n = -n;  // outward at an entry: facing the viewer
     if (info) {
       info->id = span.in.primitive + 1;

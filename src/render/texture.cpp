@@ -162,8 +162,7 @@ Color sample_image(const ImageF& img, const Uv& uv, const Color& base) {
 
 }  // namespace
 
-Uv primitive_uv(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t face,
-                const Vec3& local_point) {
+Uv primitive_uv(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& local_point) {
   const Vec3& p = local_point;
   switch (prim.type) {
     case PrimitiveType::kBlock:
@@ -182,7 +181,16 @@ Uv primitive_uv(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t
                 unit(p.y, prim.local_box.lo.y, prim.local_box.hi.y)};
       return face <= 6 ? box_face_uv(prim.local_box, face - 1, p) : Uv{};
     case PrimitiveType::kMesh:
-      return prim.mesh < meshes.size() ? mesh_uv(meshes[prim.mesh], face, p) : Uv{};
+      return prim.mesh < shapes.meshes.size() ? mesh_uv(shapes.meshes[prim.mesh], face, p) : Uv{};
+    case PrimitiveType::kRevolve: {
+      if (prim.mesh >= shapes.profiles.size()) return {};
+      const RevolveProfile& prof = shapes.profiles[prim.mesh];
+      if (face >= prof.edges.size()) return {};
+      // A plane z = const (annulus) has no z to map: its radius instead.
+      if (prof.edges[face].kind == RevolveEdge::Kind::kAnnulus)
+        return {turn(p.y, p.x), unit(std::hypot(p.x, p.y), 0, prof.rmax)};
+      return {turn(p.y, p.x), unit(p.z, prof.zmin, prof.zmax)};
+    }
   }
   return {};
 }

@@ -60,9 +60,11 @@ struct Uv {
 ///  - mesh (face = triangle index into meshes[prim.mesh]): the point projected
 ///    along the dominant axis of the triangle's normal and mapped as the block
 ///    face of that axis and sign, over the mesh's bounds.
-/// An unknown face or a mesh index out of range gives (0, 0).
-Uv primitive_uv(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t face,
-                const Vec3& local_point);
+///  - revolve (face = profile edge): u = angle around z; v = (z - zmin) /
+///    (zmax - zmin) over the profile's z range, or r / rmax on an annulus
+///    (an edge of constant z).
+/// An unknown face or a mesh or profile index out of range gives (0, 0).
+Uv primitive_uv(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& local_point);
 
 /// A surface pattern on top of a material's colour.
 struct Texture {

@@ -42,7 +42,7 @@ SurfacePoint resolve(const Scene::Impl& s, const RayD& ray, double t, const Surf
   if (!ref.is_surface()) return sp;
   sp.primitive = static_cast<int>(ref.primitive);
   sp.face = static_cast<int>(ref.face);
-  Vec3 n = primitive_normal(s.tree.primitives[ref.primitive], s.tree.meshes, ref.face, sp.point);
+  Vec3 n = primitive_normal(s.tree.primitives[ref.primitive], s.tree.shapes(), ref.face, sp.point);
   const double along = dot(n, ray.dir);
   if ((entering && along > 0) || (!entering && along < 0)) n = -n;
   sp.normal = n + Vec3{0, 0, 0};  // + 0 turns -0 into 0 for printing
