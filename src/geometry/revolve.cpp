@@ -239,9 +239,8 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
   if (!clip_to_box(prof.local_box, o, d, a, b) || !std::isfinite(a) || !std::isfinite(b)) return;
   const double shift = 0.5 * (a + b);
   const double margin = 1e-9 * (std::fabs(a) + std::fabs(b) + (b - a)) + 1e-300;
-  t0 = std::max(t0, a - margin);
-  t1 = std::min(t1, b + margin);
-  if (!(t0 <= t1)) return;
+  const double lo = a - margin, hi = b + margin;
+  if (!(std::max(t0, lo) <= std::min(t1, hi))) return;
   const Vec3 q = o + shift * d;
 
   // How far a computed crossing may lie beyond its edge and still count: a
@@ -327,48 +326,91 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
     std::sort(bp, bp + n, before);
   }
 
-  // A ray lying in an annulus plane or on a cylinder is decided as if moved
-  // along the nudge: σ_z its z sign; σ_r the sign of its radial part at the
+  // The point test sees the rounded point; where its z lands exactly on a
+  // vertex height (an annulus plane), σ_z says on which side the point
+  // really is: the sign of the rounding error of z = o.z + t·d.z, exact by
+  // an fma and Knuth's two-sum. A ray nearly in the plane (d.z an ulp
+  // from 0) then leaves it on the right side, although every computed
+  // point of a long stretch has that very z. A ray lying in the plane
+  // (d.z = 0, no error) is decided as if moved along the nudge, and so is
+  // one on a cylinder: σ_r is the sign of the nudge's radial part at the
   // point (at the axis, or with no radial part, the move goes outwards).
-  const int sigma_z = nudge.z < 0 ? -1 : 1;
+  const int sigma_nudge_z = nudge.z < 0 ? -1 : 1;
   auto inside = [&](double t) {
-    const Vec3 p = q + (t - shift) * d;
-    const double r = std::sqrt(p.x * p.x + p.y * p.y);
-    const int sigma_r = (r > 0 && p.x * nudge.x + p.y * nudge.y < 0) ? -1 : 1;
-    return prof.contains(r, p.z, sigma_r, sigma_z);
+    const double prod = t * d.z, prod_err = std::fma(t, d.z, -prod);
+    const double z = o.z + prod, bz = z - o.z, sum_err = (o.z - (z - bz)) + (prod - bz);
+    const double err = sum_err + prod_err;
+    const int sigma_z = err > 0 ? 1 : (err < 0 ? -1 : sigma_nudge_z);
+    const double x = o.x + t * d.x, y = o.y + t * d.y;
+    const double r = std::sqrt(x * x + y * y);
+    const int sigma_r = (r > 0 && x * nudge.x + y * nudge.y < 0) ? -1 : 1;
+    return prof.contains(r, z, sigma_r, sigma_z);
   };
 
-  // Pieces between distinct breakpoints in [t0, t1] (inclusive: a range
-  // clipped exactly to a face still names it), each classified at its
-  // golden-section point (not the midpoint: a symmetric setting can put a
-  // tangency there); runs of inside pieces become spans. Where several
-  // crossings share one t the end names the lowest edge.
-  double prev_t = t0;
-  SurfaceRef prev_ref{};
+  // The pieces between distinct breakpoints over the box's whole range
+  // [lo, hi], each classified at its golden-section point (not the
+  // midpoint: a symmetric setting can put a tangency there). The pieces,
+  // and so the points they are classified at, do not depend on [t0, t1]:
+  // the spans are cut to the query's range afterwards, an end cut off
+  // naming no surface. That matters where the classification is decided
+  // by rounding (a ray within an ulp of a wall), which a moved point could
+  // decide the other way. Runs of inside pieces become spans; where
+  // several crossings share one t the end names the lowest edge.
+  //
+  // The solid lies in its box, so a span cannot really begin or end where
+  // the box cuts the ray. Only a ray grazing a wall, nearly parallel to it,
+  // gets there: its crossing is ill-conditioned (an ulp sideways is a long
+  // way along) and rounding may put the root off the wall's end. Such an
+  // end is named after the crossing nearest to it inside the span, and a
+  // span with no crossing at all is dropped.
+  auto emit = [&](double s_in, SurfaceRef in, double s_out, SurfaceRef outr) {
+    if (s_in < t0) {
+      s_in = t0;
+      in = {};
+    }
+    if (s_out > t1) {
+      s_out = t1;
+      outr = {};
+    }
+    if ((!in.is_surface() && s_in != t0) || (!outr.is_surface() && s_out != t1)) return;
+    if (s_in < s_out) out.append({s_in, s_out, in, outr}, tol);
+  };
+  double u = lo;
+  SurfaceRef uref{};
   bool run = false;
   double run_t = 0;
-  SurfaceRef run_ref{};
-  auto piece = [&](double t, SurfaceRef ref) {
-    if (t > prev_t) {
-      const bool in = inside(prev_t + 0.381966011250105 * (t - prev_t));
-      if (in && !run) {
-        run = true;
-        run_t = prev_t;
-        run_ref = prev_ref;
-      } else if (!in && run) {
-        out.append({run_t, prev_t, run_ref, prev_ref}, tol);
-        run = false;
+  SurfaceRef run_ref{}, last{};
+  auto piece = [&](double v, SurfaceRef vref) {
+    if (v > u) {
+      // Only pieces touching [t0, t1] matter (one ending exactly at t0
+      // tells whether a span starting there is cut or begins at a face).
+      if (v >= t0 && u <= t1) {
+        const bool in = inside(u + 0.381966011250105 * (v - u));
+        if (in && !run) {
+          run = true;
+          run_t = u;
+          run_ref = uref.is_surface() ? uref : vref;  // at lo: the crossing that ends this piece
+          last = {};
+        } else if (!in && run) {
+          emit(run_t, run_ref, u, uref);
+          run = false;
+        }
+        if (run && vref.is_surface()) last = vref;
       }
-      prev_t = t;
-      prev_ref = ref;
-    } else if (!prev_ref.is_surface()) {
-      prev_ref = ref;  // a crossing exactly at t0
+      u = v;
+      uref = vref;
+    } else if (!uref.is_surface()) {
+      uref = vref;  // a crossing exactly at lo
     }
   };
-  for (uint32_t i = 0; i < n; ++i)
-    if (bp[i].t >= t0 && bp[i].t <= t1) piece(bp[i].t, SurfaceRef{id, bp[i].face});
-  piece(t1, SurfaceRef{});
-  if (run) out.append({run_t, prev_t, run_ref, prev_ref}, tol);
+  for (uint32_t i = 0; i < n && u <= t1; ++i)
+    if (bp[i].t >= lo && bp[i].t <= hi) piece(bp[i].t, SurfaceRef{id, bp[i].face});
+  if (u <= t1) piece(hi, SurfaceRef{});
+  if (run) {
+    // Past t1 the spans are cut anyway; at hi, the box's end, the nearest crossing inside.
+    const bool at_box_end = u == hi && !uref.is_surface();
+    emit(run_t, run_ref, u, at_box_end ? (last.is_surface() ? last : run_ref) : uref);
+  }
 }
 
 Vec3 revolve_normal(const RevolveProfile& prof, uint32_t face, const Vec3& p) {

@@ -102,7 +102,8 @@ void intersect_revolve(const RevolveProfile& profile, uint32_t id, const Vec3& o
 /// inside.
 Vec3 revolve_normal(const RevolveProfile& profile, uint32_t face, const Vec3& p);
 
-/// Local inside test: the profile's even-odd test at (sqrt(x² + y²), z).
+/// Local inside test: the profile's even-odd test at (sqrt(x² + y²), z) (a point on
+/// the surface may go either way).
 bool revolve_contains(const RevolveProfile& profile, const Vec3& p);
 
 }  // namespace raycast

@@ -33,7 +33,7 @@ target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYC
 target_compile_options(raycast_fuzzlib PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_libraries(raycast_fuzzlib PUBLIC fmt::fmt TBB::tbb PNG::PNG)
 
-foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh)
+foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh fuzz_revolve)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

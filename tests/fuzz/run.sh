@@ -42,9 +42,9 @@ else
 fi
 shift
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_png fuzz_csg fuzz_nff fuzz_mesh)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_png fuzz_csg fuzz_nff fuzz_mesh fuzz_revolve)
 for t in "${targets[@]}"; do
-  case "$t" in fuzz_scene | fuzz_png | fuzz_csg | fuzz_nff | fuzz_mesh) ;; *) echo "fuzz: unknown target '$t'" >&2 && exit 2 ;; esac
+  case "$t" in fuzz_scene | fuzz_png | fuzz_csg | fuzz_nff | fuzz_mesh | fuzz_revolve) ;; *) echo "fuzz: unknown target '$t'" >&2 && exit 2 ;; esac
 done
 
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -68,6 +68,7 @@ for t in "${targets[@]}"; do
       fuzz_csg) runs=6000 extra=(-max_len=512) ;;
       fuzz_nff) runs=800000 extra=(-dict=tests/fuzz/nff.dict -max_len=4096) ;;
       fuzz_mesh) runs=800000 extra=(-dict=tests/fuzz/mesh.dict -max_len=4096) ;;
+      fuzz_revolve) runs=100000 extra=(-max_len=512) ;;
     esac
     inputs=(tests/fuzz/corpus/"$t"/*)
     for r in tests/fuzz/regressions/"$t"-*; do [ -e "$r" ] && inputs+=("$r"); done
@@ -108,6 +109,7 @@ for t in "${targets[@]}"; do
     fuzz_csg) args+=(-max_len=512) ;;
     fuzz_nff) args+=(-dict=tests/fuzz/nff.dict -max_len=4096) ;;
     fuzz_mesh) args+=(-dict=tests/fuzz/mesh.dict -max_len=4096) ;;
+    fuzz_revolve) args+=(-max_len=512) ;;
   esac
   log=build-fuzz/$t.log
   before=$(ls "$crashes" | wc -l)

@@ -420,6 +420,73 @@ TEST(Revolve, RayOnACylinderWallFollowsTheNudge) {
   }
 }
 
+// Found by fuzz_revolve: rays within an ulp of lying in a face, as the
+// transform to the local frame leaves them.
+Mat4 rows(const std::array<std::array<double, 4>, 3>& m) {
+  Mat4 r;
+  r.m = m;
+  return r;
+}
+
+TEST(Revolve, RayLeavingAFacePlaneByAnUlp) {
+  // Locally in the bottom plane z = -2 but for d.z = -1.4e-17: every
+  // computed point of the stretch beyond the box has z = -2 exactly, and
+  // the nudge alone would call it inside; the true side decides.
+  Rig rig;
+  const Mat4 m = rows({{{0.49999999999999978, 0.85355339059327384, 0.14644660940672655, 0},
+                        {-0.5, 0.14644660940672577, 0.85355339059327384, 0},
+                        {0.70710678118654768, -0.5, 0.49999999999999978, 0}}});
+  const uint32_t id =
+      rig.revolve({{{0, 0.75}, {2.75, -2}, {0, -2}},
+                   {{2.25, 0.75}, {0.5, 0.75}, {3.25, 1.5}, {0, 0}, {0, -2}, {2, -2}, {0, -2}, {3.75, 1.75}}},
+                  m);
+  const Vec3 o{-1.2234611748463289, -1.4640388251536716, -1.1423859120657511},
+      d{0.68972086912079611, -0.064720869120796387, -0.091529130879203835};
+  for (const Span& s : rig.spans(id, o, d)) {
+    EXPECT_TRUE(s.in.is_surface() || s.t_in == 0);
+    EXPECT_TRUE(s.out.is_surface());
+  }
+}
+
+TEST(Revolve, RayGrazingAWallAlongItsLength) {
+  // Nearly vertical on the wall r = 1.25 (an ulp of drift per unit): the
+  // wall's crossing is ill-conditioned and the pieces' points round onto
+  // the wall. The spans must not move with the range asked.
+  Rig rig;
+  const Mat4 m = rows({{{0.88639029475361331, 0.37993103010750429, 0.2645083320579017, 0},
+                        {0, 0.57136793428592014, -0.8206940256087164, 0},
+                        {-0.46293870584193164, 0.72745521926183965, 0.50645499168445995, 0}}});
+  const uint32_t id = rig.revolve({{{1.25, -0.75}, {1.25, -2}, {0, -2}}}, m);
+  const Vec3 o{-0.3633397286300617, 4.5651105174484847, -3.3958292735472231},
+      d{0.2645083320579017, -0.8206940256087164, 0.50645499168445995};
+  const SpanList all = rig.spans(id, o, d);
+  ASSERT_FALSE(all.empty());
+  for (const double cut : {3.9, 4.1875, 4.5}) {
+    const SpanList head = rig.spans(id, o, d, 0, cut), tail = rig.spans(id, o, d, cut, kInf);
+    for (const Span& s : all) {
+      if (s.t_in < cut) {
+        ASSERT_FALSE(head.empty()) << cut;
+        EXPECT_EQ(head.front().t_in, s.t_in) << cut;
+      }
+      if (s.t_out > cut) {
+        ASSERT_FALSE(tail.empty()) << cut;
+        EXPECT_EQ(tail.back().t_out, s.t_out) << cut;
+      }
+    }
+  }
+  // Drifting out through the side of the box (r = 2.5) while on the wall:
+  // the exit is a surface, not the box's end.
+  Rig rig2;
+  const Mat4 m2 = rows({{{0.38792583151432886, 0.65908201406825506, -0.64430151945781478, 0},
+                         {0, -0.69904317603307076, -0.71507946274634204, 0},
+                         {-0.9216905930104291, 0.27739779518469426, -0.27117690532704636, 0}}});
+  const uint32_t id2 = rig2.revolve({{{0, 0.5}, {2.5, 0.5}, {2.5, -1.75}, {0, -2}, {2.5, 0.5}}}, m2);
+  const SpanList s = rig2.spans(id2, {6.1242267344483405, 5.7206357019707363, -0.1348112399097019},
+                                {-0.64430151945781478, -0.71507946274634204, -0.27117690532704636});
+  ASSERT_FALSE(s.empty());
+  for (const Span& sp : s) EXPECT_TRUE(sp.in.is_surface() && sp.out.is_surface());
+}
+
 TEST(Revolve, AlongTheAxis) {
   Rig rig;
   const uint32_t cyl = rig.revolve(rectangle(0, 2, 0, 3));
