@@ -13,6 +13,10 @@ namespace raycast {
 
 namespace {
 
+// Beyond this many (slab, edge) entries (a comb of thousands of teeth) the
+// point test goes without the slab index.
+constexpr size_t kMaxSlabEntries = size_t{1} << 22;
+
 // r on a frustum edge at height z in [zlo, zhi], computed from the nearer
 // end so that both ends give their vertex's r exactly (two edges meeting at
 // a vertex then agree there to the bit).
@@ -136,11 +140,18 @@ std::string build(const std::vector<std::vector<ProfilePoint>>& loops, RevolvePr
   std::vector<const RevolveEdge*> active;
   std::vector<double> rs;
   double area = 0, moment = 0;
+  p.slab_z = zs;
+  p.slab_first.push_back(0);
   for (size_t k = 0; k + 1 < zs.size(); ++k) {
     const double za = zs[k], zb = zs[k + 1], half = 0.5 * (zb - za), mid = 0.5 * (za + zb);
     active.clear();
-    for (const RevolveEdge& e : p.edges)
-      if (e.kind == RevolveEdge::Kind::kFrustum && e.zlo <= za && e.zhi >= zb) active.push_back(&e);
+    for (size_t i = 0; i < p.edges.size(); ++i) {
+      const RevolveEdge& e = p.edges[i];
+      if (e.kind != RevolveEdge::Kind::kFrustum || e.zlo > za || e.zhi < zb) continue;
+      active.push_back(&e);
+      if (p.slab_edges.size() < kMaxSlabEntries) p.slab_edges.push_back(static_cast<uint32_t>(i));
+    }
+    p.slab_first.push_back(static_cast<uint32_t>(p.slab_edges.size()));
     for (int g = 0; g < 3; ++g) {
       const double z = mid + half * kNode[g];
       rs.clear();
@@ -159,6 +170,11 @@ std::string build(const std::vector<std::vector<ProfilePoint>>& loops, RevolvePr
       area += kWeight[g] * half * width;
       moment += kWeight[g] * half * mom;
     }
+  }
+  if (p.slab_edges.size() >= kMaxSlabEntries) {  // a pathological comb: the point test scans every edge
+    p.slab_z.clear();
+    p.slab_first.clear();
+    p.slab_edges.clear();
   }
   p.area = area;
   p.volume = 2 * std::numbers::pi * moment;
@@ -219,6 +235,19 @@ bool RevolveProfile::contains(double r, double z, int sigma_r, int sigma_z) cons
   // as just off the axis) and horizontal edges are never crossed (half-open
   // in z), so only frusta count.
   bool in = false;
+  if (!slab_z.empty()) {
+    // The slab holding z moved by σ_z: [z_k, z_k+1) upwards, (z_k, z_k+1] downwards.
+    // Its frusta are exactly those the half-open test below would keep.
+    const auto it = sigma_z > 0 ? std::upper_bound(slab_z.begin(), slab_z.end(), z)
+                                : std::lower_bound(slab_z.begin(), slab_z.end(), z);
+    if (it == slab_z.begin() || it == slab_z.end()) return false;
+    const size_t k = static_cast<size_t>(it - slab_z.begin()) - 1;
+    for (uint32_t j = slab_first[k]; j < slab_first[k + 1]; ++j) {
+      const double rx = r_at(edges[slab_edges[j]], z);
+      if (rx > r || (rx == r && sigma_r < 0)) in = !in;
+    }
+    return in;
+  }
   for (const RevolveEdge& e : edges) {
     if (e.kind != RevolveEdge::Kind::kFrustum) continue;
     if (sigma_z > 0 ? (z < e.zlo || z >= e.zhi) : (z <= e.zlo || z > e.zhi)) continue;
@@ -253,13 +282,15 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
 
   // The line's least distance from the axis: edges wholly nearer the axis
   // than that are never met.
-  const double dxy2 = d.x * d.x + d.y * d.y;
-  double r_line;
+  const double dxy2 = d.x * d.x + d.y * d.y, bxy = q.x * d.x + q.y * d.y, cxy = q.x * q.x + q.y * q.y;
+  double r_line, s_near = 0;
   if (dxy2 > 0) {
-    const double s = -(q.x * d.x + q.y * d.y) / dxy2;
-    r_line = std::hypot(q.x + s * d.x, q.y + s * d.y);
+    const double s = -bxy / dxy2;
+    s_near = s;
+    const double x = q.x + s * d.x, y = q.y + s * d.y;
+    r_line = std::sqrt(x * x + y * y);
   } else {
-    r_line = std::hypot(q.x, q.y);
+    r_line = std::sqrt(q.x * q.x + q.y * q.y);
   }
 
   // Small profiles use the stack; larger ones a per-thread buffer that only
@@ -282,11 +313,24 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
       if (d.z == 0) continue;
       const double t = (e.z0 - o.z) / d.z;
       const Vec3 p = q + (t - shift) * d;
-      const double r = std::hypot(p.x, p.y);
+      const double r = std::sqrt(p.x * p.x + p.y * p.y);
       if (r >= e.rmin - slack && r <= e.rmax + slack) bp[n++] = {t, f};
       continue;
     }
-    if (d.z == 0 && (q.z < e.zlo - slack || q.z > e.zhi + slack)) continue;
+    if (d.z == 0) {
+      if (q.z < e.zlo - slack || q.z > e.zhi + slack) continue;
+    } else {
+      // The frustum lies in the ring zlo <= z <= zhi, rmin <= r <= rmax:
+      // skip it when the line's r over that slab misses [rmin, rmax].
+      // r² along q + s·d is the convex rxy2(s) = dxy2·s² + 2·bxy·s + cxy.
+      double sa = (e.zlo - q.z) / d.z, sb = (e.zhi - q.z) / d.z;
+      if (sa > sb) std::swap(sa, sb);
+      const double ra = (dxy2 * sa + 2 * bxy) * sa + cxy, rb = (dxy2 * sb + 2 * bxy) * sb + cxy;
+      const double hi2 = std::max(ra, rb);
+      const double lo2 = s_near >= sa && s_near <= sb ? r_line * r_line : std::min(ra, rb);
+      const double outer = e.rmax + apex_slack, inner = std::max(0.0, e.rmin - apex_slack);
+      if (lo2 > outer * outer || hi2 < inner * inner) continue;
+    }
     // The swept line r·ez = w(z), w(z) = r0·ez + (z − z0)·er, squared:
     // ez²(x² + y²) − w(z)² = 0 — the cylinder/cone quadratic of
     // intersect_cylinder multiplied by ez², so a nearly flat frustum has
@@ -301,7 +345,7 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
     const int k = solve_quadratic(qa, qb, qc, roots);
     for (int i = 0; i < k; ++i) {
       const Vec3 p = q + roots[i] * d;
-      const double dr = std::hypot(p.x, p.y) - e.r0, dz = p.z - e.z0;
+      const double dr = std::sqrt(p.x * p.x + p.y * p.y) - e.r0, dz = p.z - e.z0;
       // On the edge's own line (not its mirror image across the axis) and
       // between its ends.
       const double along = dr * e.er + dz * e.ez, across = dr * e.ez - dz * e.er;
@@ -315,7 +359,7 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
       // near the tip.
       const double t = ((e.r0 == 0 ? e.z0 : e.z1) - o.z) / d.z;
       const Vec3 p = q + (t - shift) * d;
-      if (std::hypot(p.x, p.y) <= apex_slack) bp[n++] = {t, f};
+      if (p.x * p.x + p.y * p.y <= apex_slack * apex_slack) bp[n++] = {t, f};
     }
   }
 

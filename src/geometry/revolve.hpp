@@ -66,6 +66,12 @@ struct RevolveProfile {
   double area = 0;               // even-odd area of the profile
   double volume = 0;             // of the solid, 2π ∫∫ r dA (Pappus); see from_loops
   uint32_t max_breakpoints = 0;  // bound on the candidate crossings of one ray
+  // The slabs between consecutive distinct vertex heights slab_z[k] <
+  // slab_z[k + 1], with the frusta spanning each in slab_edges[slab_first[k]
+  // .. slab_first[k + 1]): the point test looks at one slab's edges. Empty
+  // for a pathological profile (more than 4M entries): every edge is scanned.
+  std::vector<double> slab_z;
+  std::vector<uint32_t> slab_first, slab_edges;
 
   /// "" when the loops make a valid profile, else why not: a loop with fewer
   /// than 3 points, a negative r, a NaN or infinite coordinate, more than

@@ -169,6 +169,26 @@ TEST(Revolve, ProfileValidation) {
   EXPECT_NEAR(p.volume, 2 * std::numbers::pi * 0.5 * (2.0 / 3), 1e-14);  // Pappus, centroid r = 2/3
 }
 
+TEST(Revolve, SlabIndexGivesTheSameAnswersAsScanningEveryEdge) {
+  std::mt19937_64 rng(37);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0; k < 6; ++k) {
+    const RevolveProfile with =
+        RevolveProfile::from_loops({star(rng, 1.5, 0, 1.2, 9 + 5 * k), star(rng, 1.6, 0.1, 0.9, 7)});
+    RevolveProfile without = with;
+    without.slab_z.clear();
+    without.slab_first.clear();
+    without.slab_edges.clear();
+    for (int i = 0; i < 20000; ++i) {
+      // Vertex heights and radii often, to exercise the half-open ties.
+      const RevolveEdge& e = with.edges[static_cast<size_t>(i) % with.edges.size()];
+      const double r = i % 3 == 0 ? e.r0 : 3 * u(rng), z = i % 2 == 0 ? e.z0 : 3 * u(rng) - 1.5;
+      for (const int sr : {1, -1})
+        for (const int sz : {1, -1}) ASSERT_EQ(with.contains(r, z, sr, sz), without.contains(r, z, sr, sz));
+    }
+  }
+}
+
 TEST(Revolve, TubeThroughTheAxis) {
   Rig rig;
   // Edges: 0 bottom (annulus), 1 outer cylinder, 2 top, 3 inner cylinder.
