@@ -357,8 +357,9 @@ void intersect_primitive(const Primitive& prim, uint32_t id, PrimitiveShapes sha
     case PrimitiveType::kMesh:
       intersect_mesh(shapes.meshes[prim.mesh], id, o, d, t0, t1, tol, out);
       break;
-    case PrimitiveType::kRevolve:
-      intersect_revolve(shapes.profiles[prim.mesh], id, o, d, prim.nudge, t0, t1, tol, out);
+    case PrimitiveType::kRevolve:  // (no profile: the caller passed the wrong shapes; nothing)
+      if (prim.mesh < shapes.profiles.size())
+        intersect_revolve(shapes.profiles[prim.mesh], id, o, d, prim.nudge, t0, t1, tol, out);
       break;
   }
 }
@@ -428,7 +429,7 @@ Vec3 primitive_normal(const Primitive& prim, PrimitiveShapes shapes, uint32_t fa
       n = shapes.meshes[prim.mesh].triangle_normal(face);
       break;
     case PrimitiveType::kRevolve:
-      n = revolve_normal(shapes.profiles[prim.mesh], face, p);
+      if (prim.mesh < shapes.profiles.size()) n = revolve_normal(shapes.profiles[prim.mesh], face, p);
       break;
   }
   return prim.xf.normal_to_world(n);
@@ -461,7 +462,7 @@ bool primitive_contains_local(const Primitive& prim, PrimitiveShapes shapes, con
       return (count & 1) != 0;
     }
     case PrimitiveType::kRevolve:
-      return revolve_contains(shapes.profiles[prim.mesh], p);
+      return prim.mesh < shapes.profiles.size() && revolve_contains(shapes.profiles[prim.mesh], p);
   }
   return false;
 }
