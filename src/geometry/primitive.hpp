@@ -61,14 +61,14 @@ inline bool nudged_inside(double nudge, bool lower_bound) { return lower_bound ?
 
 /// The shared shape data that primitives refer to by index (Primitive::mesh):
 /// the meshes of kMesh and the profiles of kRevolve. Two spans, cheap to pass
-/// by value; a CsgTree gives its own with CsgTree::shapes(). Implicit from a
-/// vector of meshes alone, for callers with no revolve.
+/// by value; a CsgTree gives its own with CsgTree::shapes() (pass that, never
+/// the tree's meshes alone: a revolve would find no profile and be empty).
 struct PrimitiveShapes {
   std::span<const Mesh> meshes;
   std::span<const RevolveProfile> profiles;
 
   PrimitiveShapes() = default;
-  PrimitiveShapes(const std::vector<Mesh>& m) : meshes(m) {}  // NOLINT(google-explicit-constructor)
+  explicit PrimitiveShapes(const std::vector<Mesh>& m) : meshes(m) {}
   PrimitiveShapes(const std::vector<Mesh>& m, const std::vector<RevolveProfile>& p)
       : meshes(m), profiles(p) {}
 };

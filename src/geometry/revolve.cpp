@@ -323,8 +323,13 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
       // The frustum lies in the ring zlo <= z <= zhi, rmin <= r <= rmax:
       // skip it when the line's r over that slab misses [rmin, rmax].
       // r² along q + s·d is the convex rxy2(s) = dxy2·s² + 2·bxy·s + cxy.
+      // The slab widened by the slack: q.z is rounded, and for a ray
+      // nearly parallel to the slab an ulp of z is a long way along it.
+      const double widen = apex_slack / std::fabs(d.z);
       double sa = (e.zlo - q.z) / d.z, sb = (e.zhi - q.z) / d.z;
       if (sa > sb) std::swap(sa, sb);
+      sa -= widen;
+      sb += widen;
       const double ra = (dxy2 * sa + 2 * bxy) * sa + cxy, rb = (dxy2 * sb + 2 * bxy) * sb + cxy;
       const double hi2 = std::max(ra, rb);
       const double lo2 = s_near >= sa && s_near <= sb ? r_line * r_line : std::min(ra, rb);

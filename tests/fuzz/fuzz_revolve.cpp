@@ -140,7 +140,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     const SpanTolerance tol = tolerance_for_ray(o, d);
     intersect_primitive(prim, 0, shapes, o, d, t0, t1, tol, spans);
-    const std::string where = describe(loops, m, o, d, t0, t1, spans);
+    std::string where = describe(loops, m, o, d, t0, t1, spans);
+    {
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "\nlocal ray o (%.17g, %.17g, %.17g) d (%.17g, %.17g, %.17g)", lo.x,
+                    lo.y, lo.z, ld.x, ld.y, ld.z);
+      where += buf;
+    }
     double prev = -kInf;
     for (const Span& s : spans) {
       if (!(s.t_in < s.t_out) || !(s.t_in >= t0) || !(s.t_out <= t1) || !(s.t_in >= prev))

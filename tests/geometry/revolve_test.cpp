@@ -13,6 +13,7 @@
 #include "csg/csg_tree.hpp"
 #include "geometry/primitive.hpp"
 #include "render/texture.hpp"
+#include "support/point_classifier.hpp"
 
 namespace raycast {
 namespace {
@@ -616,6 +617,79 @@ TEST(Revolve, VolumeByPappus) {
   EXPECT_NEAR(rig.tree.profiles[0].area, area, 1e-12 * area);
   EXPECT_NEAR(rig.tree.profiles[0].volume, pappus, 1e-12 * pappus);
   EXPECT_NEAR(cast_volume(rig, id, 1, 300), pappus, 3e-3 * pappus);
+}
+
+TEST(Revolve, InACsgTreeThroughTheEvaluator) {
+  // union(revolve star, difference(revolve tube, cylinder), revolve cone):
+  // the spans against the tree's point test, and first hits (through the
+  // root union's wide BVH, whose children are asked over shrinking ranges)
+  // the same to the bit as the first span.
+  std::mt19937_64 rng(41);
+  Rig rig;
+  const uint32_t a =
+      rig.revolve({star(rng, 1.5, 0, 1.2, 9), star(rng, 1.5, 0, 0.3, 5)}, Mat4::rotate_xyz({30, 10, 0}));
+  const uint32_t b = rig.revolve(rectangle(1, 2, 0, 3), Mat4::translate({1, 0.5, -1}));
+  const uint32_t c =
+      rig.cylinder(4, 0.5, 0.5, Mat4::translate({2.5, 0.5, -1.5}) * Mat4::rotate_xyz({0, 90, 0}));
+  const uint32_t e = rig.revolve({{{0, 0}, {1.5, 0}, {0, 2}}}, Mat4::translate({-2, -1, 0.5}));
+  CsgTree& tree = rig.tree;
+  auto prim_node = [&](uint32_t p, uint32_t end) {
+    CsgNode n;
+    n.kind = CsgKind::kPrimitive;
+    n.primitive = p;
+    n.end = end;
+    n.box = tree.primitives[p].world_box;
+    return n;
+  };
+  CsgNode u, diff;
+  u.kind = CsgKind::kUnion;
+  u.end = 6;
+  diff.kind = CsgKind::kDifference;
+  diff.end = 5;
+  diff.box = tree.primitives[b].world_box;
+  u.box = merge(merge(tree.primitives[a].world_box, diff.box), tree.primitives[e].world_box);
+  tree.nodes = {u, prim_node(a, 2), diff, prim_node(b, 4), prim_node(c, 5), prim_node(e, 6)};
+  tree.depth = 3;
+  build_union_bvhs(tree, 2);
+  ASSERT_FALSE(tree.root_wide.empty());
+  CsgEvaluator eval;
+  SpanList spans;
+  int hits = 0;
+  for (int i = 0; i < 1500; ++i) {
+    const RandomRay r = random_ray(rng, 7, 3);
+    const RayD ray{r.o, r.d, 0, kInf};
+    eval.all_spans(tree, ray, spans);
+    Span hit;
+    const bool got = eval.first_hit(tree, ray, hit);
+    ASSERT_EQ(got, !spans.empty());
+    if (got) {
+      EXPECT_EQ(hit.t_in, spans.front().t_in);
+      ++hits;
+    }
+    for (int k = 0; k < 200; ++k) {
+      const double t = 3 * (k + 0.5) / 200;
+      bool near = false, in = false;
+      for (const Span& s : spans) {
+        near |= std::fabs(t - s.t_in) < 1e-7 || std::fabs(t - s.t_out) < 1e-7;
+        in |= t > s.t_in && t < s.t_out;
+      }
+      if (near) continue;
+      if (in != testing::classify_point(tree, r.o + t * r.d)) {
+        std::string what;
+        for (uint32_t p = 0; p < 4; ++p) {
+          what += "\nprim " + std::to_string(p) + " contains " +
+                  std::to_string(rig.contains(p, r.o + t * r.d)) + ":";
+          for (const Span& s : rig.spans(p, r.o, r.d))
+            what += " [" + std::to_string(s.t_in) + ", " + std::to_string(s.t_out) + "]";
+        }
+        what += "\ntree:";
+        for (const Span& s : spans)
+          what += " [" + std::to_string(s.t_in) + ", " + std::to_string(s.t_out) + "]";
+        FAIL() << i << " t " << t << what;
+      }
+    }
+  }
+  EXPECT_GT(hits, 300);
 }
 
 TEST(Revolve, UvIsAngleAndHeight) {

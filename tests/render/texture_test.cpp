@@ -16,7 +16,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kEps = 1e-12;
 
-const std::vector<Mesh> kNoMeshes;
+const PrimitiveShapes kNoMeshes{};
 
 Primitive sphere(double r) {
   Primitive prim;
@@ -116,8 +116,8 @@ void expect_uv(const Uv& uv, double u, double v, double tol = kEps) {
 // The sign of d(u,v)/d(e1,e2) at p on the face, with (e1, e2, n) a
 // right-handed frame of the face: grad u × grad v = J n. J < 0 means an
 // image (v down its rows) reads unmirrored seen from outside.
-double handedness(const Primitive& prim, const std::vector<Mesh>& meshes, uint32_t face, const Vec3& p,
-                  const Vec3& n, double h = 1e-6) {
+double handedness(const Primitive& prim, PrimitiveShapes meshes, uint32_t face, const Vec3& p, const Vec3& n,
+                  double h = 1e-6) {
   const Vec3 a = std::abs(n.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
   const Vec3 e1 = normalize(cross(a, n));
   const Vec3 e2 = cross(n, e1);
@@ -415,7 +415,7 @@ TEST(MeshUv, BoxMeshMatchesBlockFaces) {
     uint32_t face = 0;
     for (uint32_t a = 0; a < 3; ++a)
       if (n[static_cast<int>(a)] != 0) face = 2 * a + (n[static_cast<int>(a)] > 0 ? 1 : 0);
-    const Uv a = primitive_uv(m, meshes, tri, p), c = primitive_uv(b, kNoMeshes, face, p);
+    const Uv a = primitive_uv(m, PrimitiveShapes(meshes), tri, p), c = primitive_uv(b, kNoMeshes, face, p);
     EXPECT_NEAR(a.u, c.u, kEps) << tri;
     EXPECT_NEAR(a.v, c.v, kEps) << tri;
   }
@@ -428,9 +428,9 @@ TEST(MeshUv, SlantedFacesAreUnmirroredAndInRange) {
     const auto& t = meshes[0].triangles()[tri];
     const auto& v = meshes[0].vertices();
     const Vec3 p = (v[t[0]] + v[t[1]] + v[t[2]]) / 3;
-    EXPECT_LT(handedness(m, meshes, tri, p, meshes[0].triangle_normal(tri)), 0) << tri;
+    EXPECT_LT(handedness(m, PrimitiveShapes(meshes), tri, p, meshes[0].triangle_normal(tri)), 0) << tri;
     for (const auto idx : t) {
-      const Uv uv = primitive_uv(m, meshes, tri, v[idx]);
+      const Uv uv = primitive_uv(m, PrimitiveShapes(meshes), tri, v[idx]);
       EXPECT_TRUE(in_unit(uv.u, false) && in_unit(uv.v, false)) << tri;
     }
   }
@@ -438,8 +438,8 @@ TEST(MeshUv, SlantedFacesAreUnmirroredAndInRange) {
 
 TEST(MeshUv, BadIndicesGiveZero) {
   const std::vector<Mesh> meshes{tetra_mesh()};
-  expect_uv(primitive_uv(mesh_prim(meshes[0], 0), meshes, 4, {0, 0, 0}), 0, 0);
-  expect_uv(primitive_uv(mesh_prim(meshes[0], 3), meshes, 0, {0, 0, 0}), 0, 0);
+  expect_uv(primitive_uv(mesh_prim(meshes[0], 0), PrimitiveShapes(meshes), 4, {0, 0, 0}), 0, 0);
+  expect_uv(primitive_uv(mesh_prim(meshes[0], 3), PrimitiveShapes(meshes), 0, {0, 0, 0}), 0, 0);
 }
 
 // -------------------------------------------- random points on every surface
@@ -451,8 +451,8 @@ struct RangeCheck {
 };
 
 template <class PointGen>
-void check_random_points(const char* what, const Primitive& prim, const std::vector<Mesh>& meshes,
-                         RangeCheck range, PointGen&& gen) {
+void check_random_points(const char* what, const Primitive& prim, PrimitiveShapes meshes, RangeCheck range,
+                         PointGen&& gen) {
   std::mt19937_64 rng(12345);
   int bad = 0;
   for (int i = 0; i < 100000; ++i) {
@@ -535,17 +535,18 @@ TEST(UvProperty, RandomPointsGiveFiniteUvInRange) {
   for (uint32_t mi = 0; mi < 2; ++mi) {
     const Primitive m = mesh_prim(meshes[mi], mi);
     const Mesh& mesh = meshes[mi];
-    check_random_points("mesh", m, meshes, {false, false}, [&](std::mt19937_64& rng, uint32_t& face) {
-      face = static_cast<uint32_t>(rng() % mesh.triangles().size());
-      double a = sample01(rng), c = sample01(rng);
-      if (a + c > 1) {  // fold the square onto the triangle
-        a = 1 - a;
-        c = 1 - c;
-      }
-      const auto& tri = mesh.triangles()[face];
-      const auto& v = mesh.vertices();
-      return v[tri[0]] + (v[tri[1]] - v[tri[0]]) * a + (v[tri[2]] - v[tri[0]]) * c;
-    });
+    check_random_points("mesh", m, PrimitiveShapes(meshes), {false, false},
+                        [&](std::mt19937_64& rng, uint32_t& face) {
+                          face = static_cast<uint32_t>(rng() % mesh.triangles().size());
+                          double a = sample01(rng), c = sample01(rng);
+                          if (a + c > 1) {  // fold the square onto the triangle
+                            a = 1 - a;
+                            c = 1 - c;
+                          }
+                          const auto& tri = mesh.triangles()[face];
+                          const auto& v = mesh.vertices();
+                          return v[tri[0]] + (v[tri[1]] - v[tri[0]]) * a + (v[tri[2]] - v[tri[0]]) * c;
+                        });
   }
 
   const Primitive h = halfspace(normalize(Vec3{0.3, -0.8, 0.5}), 1.5);

@@ -11,7 +11,7 @@ inline bool classify_point(const CsgTree& tree, uint32_t node, const Vec3& p) {
   const CsgNode& n = tree.nodes[node];
   if (n.kind == CsgKind::kPrimitive) {
     const Primitive& prim = tree.primitives[n.primitive];
-    return primitive_contains_local(prim, tree.meshes, prim.xf.local_from_world.point(p));
+    return primitive_contains_local(prim, tree.shapes(), prim.xf.local_from_world.point(p));
   }
   if (n.kind == CsgKind::kEmpty) return false;
   bool first = true, acc = false;
