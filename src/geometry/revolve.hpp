@@ -97,9 +97,23 @@ struct RevolveProfile {
 
 /// Every span of the local ray o + t·d inside the solid with t in [t0, t1]
 /// (SurfaceRef::kNone at an end cut by t0 or t1), as intersect_primitive
-/// gives them. `nudge` is the primitive's local nudge (Primitive::nudge): a
-/// ray lying in an annulus plane or on a cylinder is classified as if moved
-/// along it. The crossings do not depend on [t0, t1].
+/// gives them. The rules:
+///  - Breakpoints: every root of an edge's swept surface within a relative
+///    slack of the edge, every annulus plane crossing within the slack of its
+///    radii, and a cone tip's plane where the line passes near the tip. A
+///    spare breakpoint only splits a piece that classifies the same.
+///  - Pieces between distinct breakpoints over the line's whole range in the
+///    local box are classified by contains() at their golden-section point;
+///    runs of inside pieces are the spans, then cut to [t0, t1]. So neither
+///    the crossings nor the classification depend on [t0, t1].
+///  - Ties in the point test: a z that rounds onto a vertex height takes the
+///    side of its rounding error; a ray lying in an annulus plane (d.z = 0)
+///    or on a cylinder wall takes the side `nudge` (Primitive::nudge) points
+///    to, as blocks and cylinder caps do.
+///  - Several crossings at one t: the end names the lowest edge index.
+///  - A span never ends at the box without a surface (only a ray grazing a
+///    wall nearly parallel to it gets there, by rounding): that end names the
+///    crossing nearest to it inside the span; a span with none is dropped.
 void intersect_revolve(const RevolveProfile& profile, uint32_t id, const Vec3& o, const Vec3& d,
                        const Vec3& nudge, double t0, double t1, const SpanTolerance& tol, SpanList& out);
 
