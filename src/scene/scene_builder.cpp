@@ -16,6 +16,7 @@
 #include "csg/tight_bounds.hpp"
 #include "geometry/openscad_facets.hpp"
 #include "geometry/polygon.hpp"
+#include "geometry/revolve.hpp"
 #include "io/mesh_io.hpp"
 #include "io/scad_parser.hpp"
 #include "io/scad_writer.hpp"
@@ -1468,9 +1469,20 @@ class SceneBuilder {
   std::map<std::string, std::optional<uint32_t>> openscad_meshes_;  // subtree text -> mesh (none: empty)
 };
 
+// rotate_extrude of a polygon (x >= 0): the exact solid of revolution of
+// its outline in the (r, z) half-plane (kRevolve).
 std::optional<Primitive> SceneBuilder::revolve_primitive(const scad::Node& n, const Loops& loops) {
-  (void)loops;
-  throw Error(n.loc, "rotate_extrude() of a polygon: not yet");
+  std::vector<std::vector<ProfilePoint>> profile(loops.size());
+  for (size_t k = 0; k < loops.size(); ++k)
+    for (const Vec2& q : loops[k])
+      profile[k].push_back({std::max(q.x, 0.0), q.y});  // -0 and -1e-17 on the axis
+  const std::string why = RevolveProfile::check(profile);
+  if (!why.empty()) {
+    // No area is no solid, as in OpenSCAD; anything else is an error.
+    if (why.find("area") != std::string::npos) return std::nullopt;
+    throw Error(n.loc, fmt::format("{}() under rotate_extrude(): {}", n.name, why));
+  }
+  return make_revolve_primitive(out_.tree, RevolveProfile::from_loops(profile));
 }
 
 }  // namespace
