@@ -162,6 +162,7 @@ struct Extrusion {
   bool partial = false;             // rotate: an exact sweep of less than 360 degrees (a wedge cuts it)
   int fragments = 0;                // rotate: faceted around the axis with this many sides (0: round)
   double angle = 360;               // rotate: the sweep, degrees
+  int side = 1;                     // rotate: the side of the axis the shape lies on (+1: x >= 0)
   int node = -1;                    // the extrusion's AST node
 };
 
@@ -492,6 +493,8 @@ class SceneBuilder {
     std::string not_exact;  // the first node that has no exact extrusion ("" when all do)
     double max_x = 0, min_x = 0;
     Loops outlines;  // every leaf's, for linear_extrude's number of slices
+    bool positive_leaves = false, negative_leaves = false;  // leaves wholly at x >= 0, at x <= 0
+    bool crossing_leaves = false, cuts = false;  // leaves across x = 0; a difference or intersection
   };
 
   Scan scan_extrusion(const scad::Node& extrusion) const {
@@ -510,25 +513,36 @@ class SceneBuilder {
       if (is_disabled(n)) continue;
       const std::string& name = n.name;
       Affine2 frame = it.frame;
+      if (name == "difference" || name == "intersection") scan.cuts = true;
       if (is_transform(name)) {
         frame = frame * Affine2::from(transform_of(n));
       } else if (name == "circle" || name == "square" || name == "polygon") {
         // Reach: the leaf's outline (a circle's polygon bounds it closely enough).
+        double lo = kInf, hi = -kInf;
         for (auto& loop : leaf_outline(n, frame)) {
           for (const Vec2& q : loop) {
             scan.max_x = any ? std::max(scan.max_x, q.x) : q.x;
             scan.min_x = any ? std::min(scan.min_x, q.x) : q.x;
+            lo = std::min(lo, q.x);
+            hi = std::max(hi, q.x);
             any = true;
           }
           scan.outlines.push_back(std::move(loop));
         }
-      } else if (is_primitive_name(name) || name == "linear_extrude" || name == "rotate_extrude") {
+        if (lo >= 0 && hi > 0) scan.positive_leaves = true;
+        if (hi <= 0 && lo < 0) scan.negative_leaves = true;
+        if (lo < 0 && hi > 0) scan.crossing_leaves = true;
+      } else if (name != "import" &&
+                 (is_primitive_name(name) || name == "linear_extrude" || name == "rotate_extrude")) {
         throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects (circle, square, "
                                        "polygon, text, ...) and 2-D operations",
                                        name, extrusion.name));
       } else if (!(is_group(n) || name == "render" || name == "difference" || name == "intersection" ||
                    name == "color" || name == "material")) {
+        // OpenSCAD meshes it all; what is below (projection() takes 3-D
+        // children) is its business.
         if (scan.not_exact.empty()) scan.not_exact = name;
+        continue;
       }
       for (int c : n.children) stack.push_back({c, frame});
     }
@@ -596,17 +610,22 @@ class SceneBuilder {
         add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
         return;
       }
-      if (scan.min_x < 0 && scan.max_x > 0)
-        throw Error(n.loc, fmt::format("rotate_extrude(): the 2-D shape crosses the rotation axis (x from "
-                                       "{:g} to {:g}); all of it must lie on one side",
+      // OpenSCAD asks the 2-D result to lie on one side of the axis; its
+      // leaves may cross it (a circle cut by a square). That side is the
+      // one of the leaves that lie wholly on one side; each leaf is clipped
+      // to it, which commutes with the 2-D booleans.
+      if ((scan.positive_leaves && scan.negative_leaves) || (scan.crossing_leaves && !scan.cuts))
+        throw Error(n.loc, fmt::format("rotate_extrude(): the 2-D shape lies on both sides of the rotation "
+                                       "axis (x from {:g} to {:g}); all of it must lie on one side",
                                        scan.min_x, scan.max_x));
+      ext.side = !scan.positive_leaves && scan.negative_leaves ? -1 : 1;
       if (faceted(args.facets()))
         ext.fragments = openscad_rotate_extrude_fragments(
             std::max(std::fabs(scan.min_x), std::fabs(scan.max_x)), ext.angle,
             facet_value(args.facets(), "$fn", 0), facet_value(args.facets(), "$fs", 2),
             facet_value(args.facets(), "$fa", 12));
       ext.partial = ext.fragments == 0 && std::fabs(ext.angle) < 360;
-      if (ext.partial && scan.max_x <= 0)
+      if (ext.partial && ext.side < 0)
         throw Error(n.loc, "rotate_extrude(): a sweep of less than 360 degrees needs the shape at x >= 0");
     }
     const State outside = state;
@@ -764,20 +783,27 @@ class SceneBuilder {
         local_offset_ = extruded_circle_frame(f, ext.scale_x, ext.height, ext.z0);
         return prim;
       }
-      if (!faceted(args.facets()) && !linear && ext.fragments == 0 && f.is_similarity()) {
-        // A torus: the circle's centre sweeps the major circle.
-        const double cx = f.tx, rr = r * std::sqrt(std::fabs(f.det()));
-        if (std::fabs(cx) < rr * (1 - 1e-12))
-          throw Error(n.loc, fmt::format("circle() under rotate_extrude(): the circle (centre x {:g}, radius "
-                                         "{:g}) crosses the rotation axis",
-                                         cx, rr));
-        prim.type = PrimitiveType::kTorus;
-        prim.p[0] = std::fabs(cx);
-        prim.p[1] = rr;
-        const double e = prim.p[0] + rr;
-        prim.local_box = {{-e, -e, -rr}, {e, e, rr}};
+      const double cx = ext.side * f.tx, rr = r * std::sqrt(std::fabs(f.det()));
+      if (!faceted(args.facets()) && !linear && ext.fragments == 0 && f.is_similarity() && cx > -rr) {
         local_offset_ = Mat4::translate({0, 0, f.ty});
-        return prim;
+        if (cx == 0) {  // the half disc on the axis sweeps a ball
+          prim.type = PrimitiveType::kSphere;
+          prim.p[0] = rr;
+          prim.local_box = {{-rr, -rr, -rr}, {rr, rr, rr}};
+          return prim;
+        }
+        if (cx > 0) {
+          // A torus: the circle's centre sweeps the major circle. Crossing
+          // the axis (cx < r) it is a spindle torus, whose quartic's inside
+          // is exactly the swept part of the disc at x >= 0.
+          prim.type = PrimitiveType::kTorus;
+          prim.p[0] = cx;
+          prim.p[1] = rr;
+          const double e = prim.p[0] + rr;
+          prim.local_box = {{-e, -e, -rr}, {e, e, rr}};
+          return prim;
+        }
+        local_offset_ = Mat4::identity();  // a sliver of a disc centred across the axis: as a polygon
       }
     } else if (n.name == "square" && linear && ext.scale_x == 1 && ext.scale_y == 1) {
       const Args args(n, {"size", "center"});
@@ -802,21 +828,22 @@ class SceneBuilder {
           openscad_linear_extrude_mesh(loops, ext.height, false, Vec2{ext.scale_x, ext.scale_y}, ext.slices));
     }
     // rotate_extrude: a shape at x <= 0 sweeps the same solid as its mirror
-    // image (the wedge, which would differ, asks for x >= 0).
-    double max_x = 0, min_x = 0;
-    for (const auto& loop : loops)
-      for (const Vec2& q : loop) {
-        max_x = std::max(max_x, q.x);
-        min_x = std::min(min_x, q.x);
-      }
-    if (min_x < 0 && max_x > 0)
-      throw Error(n.loc,
-                  fmt::format("{}() under rotate_extrude(): the shape crosses the rotation axis (x from "
-                              "{:g} to {:g})",
-                              n.name, min_x, max_x));
-    if (min_x < 0)
-      for (auto& loop : loops)
+    // image (the wedge, which would differ, asks for x >= 0); each loop is
+    // clipped to the shape's side (Sutherland and Hodgman 1974), which keeps
+    // the even-odd rule there.
+    for (auto& loop : loops) {
+      if (ext.side < 0)
         for (Vec2& q : loop) q.x = -q.x;
+      std::vector<Vec2> clipped;
+      for (size_t i = 0; i < loop.size(); ++i) {
+        const Vec2 a = loop[i], b = loop[(i + 1) % loop.size()];
+        if (a.x >= 0) clipped.push_back(a);
+        if ((a.x >= 0) != (b.x >= 0)) clipped.push_back({0, a.y + (b.y - a.y) * (-a.x) / (b.x - a.x)});
+      }
+      loop = std::move(clipped);
+    }
+    std::erase_if(loops, [](const std::vector<Vec2>& loop) { return loop.size() < 3; });
+    if (loops.empty()) return std::nullopt;
     if (ext.fragments > 0) return faceted_mesh(openscad_rotate_extrude_mesh(loops, ext.angle, ext.fragments));
     return revolve_primitive(n, loops);
   }

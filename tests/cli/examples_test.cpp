@@ -11,7 +11,8 @@ namespace {
 TEST(Examples, EveryExampleLoadsAndIsSeen) {
   int checked = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(RAYCAST_SOURCE_DIR "/examples")) {
-    if (entry.path().extension() != ".csg") continue;
+    // .scad models go through openscad, which scripts/build.sh installs.
+    if (entry.path().extension() != ".csg" && entry.path().extension() != ".scad") continue;
     SCOPED_TRACE(entry.path().string());
     const Scene scene = Scene::load_file(entry.path().string());
     RenderOptions o;
@@ -25,7 +26,7 @@ TEST(Examples, EveryExampleLoadsAndIsSeen) {
     EXPECT_GT(seen, r.ids.size() / 50);  // the framed model covers a good part of the view
     ++checked;
   }
-  EXPECT_GE(checked, 5);
+  EXPECT_GE(checked, 8);
 }
 
 }  // namespace

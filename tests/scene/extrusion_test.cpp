@@ -87,6 +87,16 @@ TEST(RotateExtrude, CircleIsATorus) {
   EXPECT_FALSE(Scene::from_string(below).first_hit(Ray{{3.5, 3.5, 10}, {0, 0, -1}}).hit);
 }
 
+TEST(RotateExtrude, LeavesCutAtTheAxisAreClippedToIt) {
+  // A quarter disc, cut from a circle across the axis: a half ball.
+  expect_volume("rotate_extrude() intersection() { square([5, 5]); circle(r = 5); }", 2.0 / 3 * kPi * 125);
+  // A square across the axis, cut by another: the tube of the part at x >= 0.
+  expect_volume("rotate_extrude() intersection() { translate([-2, 0]) square([5, 1]); square([10, 1]); }",
+                kPi * 9);
+  // At x <= 0 the mirror image sweeps the same solid.
+  expect_volume("rotate_extrude() translate([-6, 0]) square([2, 1]);", kPi * (36 - 16));
+}
+
 TEST(Facets, AutoMakesSmallFnPolygons) {
   // $fn = 6: a hex prism, as OpenSCAD means it (auto and openscad); exact: round.
   const std::string hex = "cylinder(r = 5, h = 3, $fn = 6);";
