@@ -3,6 +3,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -189,8 +190,8 @@ uint32_t collapse(const Bvh& bvh, uint32_t root, std::vector<WideNode>& wide) {
   wide.emplace_back();
   for (int a = 0; a < 3; ++a)
     for (int i = 0; i < 4; ++i) {
-      wide[index].lo[a][i] = kInf;
-      wide[index].hi[a][i] = -kInf;
+      wide[index].lo[a][i] = std::numeric_limits<float>::infinity();
+      wide[index].hi[a][i] = -std::numeric_limits<float>::infinity();
     }
   for (int i = 0; i < 4; ++i) {
     wide[index].child[i] = WideNode::kLeaf;
@@ -206,10 +207,7 @@ uint32_t collapse(const Bvh& bvh, uint32_t root, std::vector<WideNode>& wide) {
       child = collapse(bvh, kids[i], wide);
     }
     WideNode& w = wide[index];  // (collapse() may have moved the vector)
-    for (int a = 0; a < 3; ++a) {
-      w.lo[a][i] = k.box.lo[a];
-      w.hi[a][i] = k.box.hi[a];
-    }
+    set_lane_box(w, i, k.box);  // rounded outward: the float box contains the double one
     w.child[i] = child;
     w.count[i] = count;
   }

@@ -5,9 +5,13 @@
 // boxes are tested together (the layout of Embree's BVH4, Wald et al. 2014).
 #pragma once
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <xmmintrin.h>
 #endif
 #include <cstdint>
 #include <span>
@@ -43,16 +47,47 @@ struct BvhBuildOptions {
 inline constexpr uint32_t kMaxBvhDepth = 64;
 Bvh build_bvh(std::span<const Box> boxes, const BvhBuildOptions& options = {});
 
+/// Rounding a double to a float towards -inf (float_down) or +inf
+/// (float_up): the float box of a double box always contains it. Doubles
+/// beyond the float range go to -inf or FLT_MAX (float_down), -FLT_MAX or
+/// +inf (float_up); infinities stay infinite and NaN stays NaN.
+inline float float_down(double x) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (x < -kMax) return -std::numeric_limits<float>::infinity();
+  if (x > kMax) return x == kInf ? std::numeric_limits<float>::infinity() : std::numeric_limits<float>::max();
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) {  // one float lower
+    const auto bits = std::bit_cast<uint32_t>(f);
+    f = f > 0 ? std::bit_cast<float>(bits - 1)
+              : (f < 0 ? std::bit_cast<float>(bits + 1) : -std::numeric_limits<float>::denorm_min());
+  }
+  return f;
+}
+inline float float_up(double x) { return -float_down(-x); }
+
 /// Four children per node, their boxes stored axis by axis so that one
-/// loop over the lanes tests them all (vectorised by the compiler). Empty
-/// lanes have an empty box (lo = +inf, hi = -inf) and are never hit.
+/// SSE instruction tests a plane of all four (Embree's BVH4 layout). The
+/// boxes are single precision, rounded outward from the double boxes they
+/// were built from, so a lane's box always contains its children; two
+/// nodes fill 256 bytes where double boxes took 448. Empty lanes have an
+/// empty box (lo = +inf, hi = -inf), are leaves with no items, and are
+/// never hit.
 struct alignas(64) WideNode {
   static constexpr uint32_t kLeaf = 0x80000000u;  // child[] flag: a run of items, not a node
-  double lo[3][4];
-  double hi[3][4];
+  float lo[3][4];
+  float hi[3][4];
   uint32_t child[4];  // node index, or kLeaf | first item (in the Bvh's order)
   uint32_t count[4];  // leaf lanes: how many items
 };
+static_assert(sizeof(WideNode) == 128);
+
+/// Stores a double box in a lane, rounded outward.
+inline void set_lane_box(WideNode& node, int lane, const Box& box) {
+  for (int a = 0; a < 3; ++a) {
+    node.lo[a][lane] = float_down(box.lo[a]);
+    node.hi[a][lane] = float_up(box.hi[a]);
+  }
+}
 
 /// The binary tree collapsed into 4-wide nodes: each node takes the children
 /// of its largest-area inner grandchildren until it has four (leaves stay
@@ -60,86 +95,165 @@ struct alignas(64) WideNode {
 /// one node with one leaf lane.
 std::vector<WideNode> collapse_to_wide(const Bvh& bvh);
 
-/// A ray prepared for wide box tests: origin, reciprocal direction, and per
-/// axis whether the direction is negative (then the far plane is `lo`).
+/// A ray prepared for the float lane test. Per axis: where in a node its
+/// near and far planes are (the far plane is `lo` when the direction is
+/// negative), the reciprocal direction in float, and the origin rounded to
+/// float twice, towards the side that makes the near plane's distance come
+/// out no larger and the far plane's no smaller than with the exact origin;
+/// each value four times, as the lane test loads them. A ray whose numbers
+/// leave float's range (|o| > 1e30, or a reciprocal beyond [1e-30, 1e30]
+/// that is not the infinity of a zero component) is not `in_range`: for it
+/// every lane counts as hit, which is slow and safe.
 struct WideRay {
-  Vec3 o, inv;
-  bool neg[3];
+  alignas(16) float o_near[3][4];
+  alignas(16) float o_far[3][4];
+  alignas(16) float inv[3][4];
+  uint32_t near_offset[3], far_offset[3];  // byte offsets of the planes in a WideNode
+  bool in_range;
   WideRay(const Vec3& origin, const Vec3& dir)
       : WideRay(origin, dir, {1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z}) {}
   // With the reciprocal already at hand (RaySlabs::inv).
-  WideRay(const Vec3& origin, const Vec3& dir, const Vec3& reciprocal)
-      : o(origin), inv(reciprocal), neg{std::signbit(dir.x), std::signbit(dir.y), std::signbit(dir.z)} {}
+  WideRay(const Vec3& origin, const Vec3& dir, const Vec3& reciprocal) {
+    bool ok = true;
+    for (int a = 0; a < 3; ++a) {
+      const bool neg = std::signbit(dir[a]);
+      const double o = std::clamp(origin[a], -1e30, 1e30), i = reciprocal[a], ai = std::fabs(i);
+      // One float ulp (and a little) either side of o, then rounded to the
+      // nearest float: still on that side of o (|o| > 1e-30 or not).
+      const double pad = std::fabs(o) * 0x1p-23 + 0x1p-140;
+      const float up = static_cast<float>(o + pad), down = static_cast<float>(o - pad);
+      const float fi = static_cast<float>(std::isinf(i) ? i : std::clamp(i, -1e30, 1e30));
+      fill(o_near[a], neg ? down : up);
+      fill(o_far[a], neg ? up : down);
+      fill(inv[a], fi);
+      const auto lo = static_cast<uint32_t>(offsetof(WideNode, lo) + 16 * a);
+      const auto hi = static_cast<uint32_t>(offsetof(WideNode, hi) + 16 * a);
+      near_offset[a] = neg ? hi : lo;
+      far_offset[a] = neg ? lo : hi;
+      ok &= (std::fabs(origin[a]) <= 1e30) & (((ai >= 1e-30) & (ai <= 1e30)) | (ai == kInf));
+    }
+    in_range = ok;
+  }
+  static void fill(float* v, float x) {
+#if defined(__SSE2__)
+    _mm_store_ps(v, _mm_set1_ps(x));
+#else
+    for (int k = 0; k < 4; ++k) v[k] = x;
+#endif
+  }
+  const float* near_plane(const WideNode& node, int a) const {
+    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(&node) + near_offset[a]);
+  }
+  const float* far_plane(const WideNode& node, int a) const {
+    return reinterpret_cast<const float*>(reinterpret_cast<const char*>(&node) + far_offset[a]);
+  }
 };
 
-/// The lanes of `node` that the ray meets within [t0, t1]: bit i set when
-/// lane i is hit; tnear[i] is where it enters. Choosing the near plane by
-/// the direction's sign keeps a zero direction component exact: a ray in a
-/// slab's plane gives NaN there, which leaves the bound as it was (a hit,
-/// as the closed box has it), and an empty lane (lo = +inf, hi = -inf)
-/// always misses. Two lanes per SSE2 instruction (every x86-64 has it):
-/// maxpd/minpd return their second operand for a NaN, which is the rule.
-inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, double t0, double t1,
-                                double tnear[4]) {
+/// The lanes of `node` that the ray meets within [t0, t1] (floats rounded
+/// outward by the caller: float_down(t0), float_up(t1)): bit i set when
+/// lane i may be hit; tnear[i] is no later than where the ray enters it.
+/// Conservative: every lane that the double-precision slab test on the
+/// double box hits is hit here, and tnear is never later than that test's
+/// entry. The float error is bounded (Higham, "Accuracy and Stability of
+/// Numerical Algorithms", 2.2): the origins are rounded to the safe side,
+/// the difference, the reciprocal and the product each carry a relative
+/// error below 2^-24, so the result is within a relative 2^-22 of a
+/// distance no later (near) or no earlier (far) than the exact one; the
+/// bounds are then widened by a relative 2^-20 and by 2^-125 (for products
+/// that underflow), and kept within +-2^127 (for ones that overflow). A
+/// zero direction component gives NaN in a slab's plane, which maxps/minps
+/// turn into "no constraint" (they return their second operand for a NaN),
+/// and +-inf elsewhere, as in the double test.
+inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0, float t1, float tnear[4]) {
 #if defined(__SSE2__)
-  __m128d tn01 = _mm_set1_pd(t0), tn23 = tn01, tf01 = _mm_set1_pd(t1), tf23 = tf01;
-  for (int a = 0; a < 3; ++a) {
-    const double* near_plane = r.neg[a] ? node.hi[a] : node.lo[a];
-    const double* far_plane = r.neg[a] ? node.lo[a] : node.hi[a];
-    const __m128d o = _mm_set1_pd(r.o[a]), inv = _mm_set1_pd(r.inv[a]);
-    tn01 = _mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_load_pd(near_plane), o), inv), tn01);
-    tn23 = _mm_max_pd(_mm_mul_pd(_mm_sub_pd(_mm_load_pd(near_plane + 2), o), inv), tn23);
-    tf01 = _mm_min_pd(_mm_mul_pd(_mm_sub_pd(_mm_load_pd(far_plane), o), inv), tf01);
-    tf23 = _mm_min_pd(_mm_mul_pd(_mm_sub_pd(_mm_load_pd(far_plane + 2), o), inv), tf23);
+  if (!r.in_range) {
+    _mm_storeu_ps(tnear, _mm_set1_ps(t0));
+    return 0xfu;
   }
-  _mm_storeu_pd(tnear, tn01);
-  _mm_storeu_pd(tnear + 2, tn23);
-  return static_cast<unsigned>(_mm_movemask_pd(_mm_cmple_pd(tn01, tf01)) |
-                               (_mm_movemask_pd(_mm_cmple_pd(tn23, tf23)) << 2));
+  __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
+  for (int a = 0; a < 3; ++a) {
+    const __m128 inv = _mm_load_ps(r.inv[a]);
+    tn = _mm_max_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.near_plane(node, a)), _mm_load_ps(r.o_near[a])), inv),
+                    tn);
+    tf = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a])), inv),
+                    tf);
+  }
+  const __m128 down = _mm_set1_ps(1.0f - 0x1p-20f), up = _mm_set1_ps(1.0f + 0x1p-20f);
+  const __m128 tiny = _mm_set1_ps(0x1p-125f), big = _mm_set1_ps(0x1p127f);
+  tn = _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny), big);
+  tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny), -big);
+  _mm_storeu_ps(tnear, tn);
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
-  double tn[4], tf[4];
+  if (!r.in_range) {
+    for (int i = 0; i < 4; ++i) tnear[i] = t0;
+    return 0xfu;
+  }
+  float tn[4], tf[4];
   for (int i = 0; i < 4; ++i) {
     tn[i] = t0;
     tf[i] = t1;
   }
   for (int a = 0; a < 3; ++a) {
-    const double* near_plane = r.neg[a] ? node.hi[a] : node.lo[a];
-    const double* far_plane = r.neg[a] ? node.lo[a] : node.hi[a];
-    const double oa = r.o[a], ia = r.inv[a];
+    const float* near_plane = r.near_plane(node, a);
+    const float* far_plane = r.far_plane(node, a);
     for (int i = 0; i < 4; ++i) {
-      const double n = (near_plane[i] - oa) * ia, f = (far_plane[i] - oa) * ia;
-      tn[i] = n > tn[i] ? n : tn[i];
+      const float n = (near_plane[i] - r.o_near[a][i]) * r.inv[a][i];
+      const float f = (far_plane[i] - r.o_far[a][i]) * r.inv[a][i];
+      tn[i] = n > tn[i] ? n : tn[i];  // a NaN leaves the bound as it was
       tf[i] = f < tf[i] ? f : tf[i];
     }
   }
   unsigned mask = 0;
   for (int i = 0; i < 4; ++i) {
-    tnear[i] = tn[i];
-    mask |= static_cast<unsigned>(tn[i] <= tf[i]) << i;
+    const float n =
+        std::min(std::min(tn[i] * (1.0f - 0x1p-20f), tn[i] * (1.0f + 0x1p-20f)) - 0x1p-125f, 0x1p127f);
+    const float f =
+        std::max(std::max(tf[i] * (1.0f - 0x1p-20f), tf[i] * (1.0f + 0x1p-20f)) + 0x1p-125f, -0x1p127f);
+    tnear[i] = n;
+    mask |= static_cast<unsigned>(n <= f) << i;
   }
   return mask;
 #endif
 }
 
 /// An entry of a nearest-first traversal stack: a node, or a leaf's run of
-/// items (first | WideNode::kLeaf, count), and where the ray enters its box.
+/// items (first | WideNode::kLeaf, count), and no later than where the ray
+/// enters its box.
 struct WideStackEntry {
   uint32_t child, count;
-  double tnear;
+  float tnear;
 };
 
-/// Pushes the lanes of `mask` farthest first, so that the nearest comes off
-/// the stack next.
-inline void push_near_last(const WideNode& node, unsigned mask, const double tnear[4], WideStackEntry* stack,
-                           int& top) {
-  int lanes[4] = {}, n = 0;
-  for (int lane = 0; lane < 4; ++lane) {
-    if (!(mask & (1u << lane))) continue;
+/// Of the lanes in `mask` (not empty), returns the nearest and pushes the
+/// others farthest first, so that the next nearest comes off the stack
+/// next. Ties keep the lane order.
+inline WideStackEntry nearest_and_push_rest(const WideNode& node, unsigned mask, const float tnear[4],
+                                            WideStackEntry* stack, int& top) {
+  int a = std::countr_zero(mask);
+  mask &= mask - 1;
+  if (mask == 0) return {node.child[a], node.count[a], tnear[a]};
+  int b = std::countr_zero(mask);
+  mask &= mask - 1;
+  if (mask == 0) {
+    if (tnear[b] < tnear[a]) std::swap(a, b);
+    stack[top++] = {node.child[b], node.count[b], tnear[b]};
+    return {node.child[a], node.count[a], tnear[a]};
+  }
+  // Three or four: insertion sort, nearest last.
+  int lanes[4] = {a, b, 0, 0}, n = 2;
+  if (tnear[b] < tnear[a]) std::swap(lanes[0], lanes[1]);
+  // lanes[0..n) nearest first
+  while (mask) {
+    const int lane = std::countr_zero(mask);
+    mask &= mask - 1;
     int k = n++;
-    for (; k > 0 && tnear[lanes[k - 1]] < tnear[lane]; --k) lanes[k] = lanes[k - 1];
+    for (; k > 0 && tnear[lanes[k - 1]] > tnear[lane]; --k) lanes[k] = lanes[k - 1];
     lanes[k] = lane;
   }
-  for (int k = 0; k < n; ++k) stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
+  for (int k = n - 1; k > 0; --k)
+    stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
+  return {node.child[lanes[0]], node.count[lanes[0]], tnear[lanes[0]]};
 }
 
 }  // namespace raycast

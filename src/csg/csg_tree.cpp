@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 
 namespace raycast {
 
@@ -139,6 +140,14 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
 void build_surface_bvh(CsgTree& tree) {
   tree.surface_wide.clear();
   tree.surface_items.clear();
+  tree.surface_in_world.assign(tree.primitives.size(), 0);
+  for (uint32_t id : tree.surfaces) {
+    const Mat4& m = tree.primitives[id].xf.local_from_world;
+    bool identity = true;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) identity &= m.m[i][j] == (i == j ? 1.0 : 0.0);
+    tree.surface_in_world[id] = identity;
+  }
   if (tree.surfaces.size() < 4) return;  // a few are tested one by one
   std::vector<Box> boxes;
   for (uint32_t id : tree.surfaces) boxes.push_back(tree.primitives[id].world_box);
@@ -202,8 +211,10 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
   out.swap(lists_[0]);
 }
 
-bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, false, hit);
+bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                                   const WideRay& wray, const SpanTolerance& tol, Span& hit) {
+  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, tol, false, hit);
+  if (tree.nodes.empty()) return false;
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, true, nullptr);
   const SpanList& result = lists_[0];
   if (result.empty()) return false;
@@ -211,9 +222,12 @@ bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, Span& h
   return true;
 }
 
-bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
+bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                               const WideRay& wray, Span& hit) {
   bool nearer = false;
-  const RaySlabs slabs(ray.origin, ray.dir);
+  // The watertight test's set-up for meshes in the world frame, made at
+  // the first one.
+  std::optional<detail::WatertightRay> world_ray;
   auto test = [&](uint32_t id) {
     const Primitive& prim = tree.primitives[id];
     const double t_end = nearer ? hit.t_in : ray.t_max;
@@ -221,11 +235,17 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, Span& hit) 
     // could cut off the crossing it holds by an ulp.
     double t0 = ray.t_min, t1 = t_end;
     if (!clip_to_box(prim.world_box, slabs, t0, t1)) return;
-    const Vec3 o = prim.xf.local_from_world.point(ray.origin);
-    const Vec3 d = prim.xf.local_from_world.direction(ray.dir);
+    const Mesh& mesh = tree.meshes[prim.mesh];
     double t;
     uint32_t triangle;
-    if (!tree.meshes[prim.mesh].closest_crossing(o, d, ray.t_min, t_end, t, triangle)) return;
+    if (!tree.surface_in_world.empty() && tree.surface_in_world[id]) {
+      if (!world_ray) world_ray.emplace(ray.origin, ray.dir);
+      if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return;
+    } else {
+      const Vec3 o = prim.xf.local_from_world.point(ray.origin);
+      const Vec3 d = prim.xf.local_from_world.direction(ray.dir);
+      if (!mesh.closest_crossing(o, d, ray.t_min, t_end, t, triangle)) return;
+    }
     // On a tie the lower primitive wins, whatever the order of the search.
     if (nearer && !(t < hit.t_in || (t == hit.t_in && id < hit.in.primitive))) return;
     hit = Span{t, t, {id, triangle}, {id, triangle}};
@@ -238,46 +258,57 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, Span& hit) 
   // Many surfaces (an NFF scene has one per material): nearest boxes first.
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  stack[top++] = {0, 0, ray.t_min};
-  const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  while (top > 0) {
-    const WideStackEntry e = stack[--top];
-    const double limit = nearer ? hit.t_in : ray.t_max;
-    if (e.tnear > limit) continue;
+  const float t0f = float_down(ray.t_min);
+  float limit = float_up(ray.t_max);  // never below the nearest crossing so far
+  WideStackEntry e{0, 0, t0f};
+  for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t k = first; k < first + e.count; ++k) test(tree.surface_items[k]);
-      continue;
+      if (nearer) limit = float_up(hit.t_in);
+    } else {
+      const WideNode& node = tree.surface_wide[e.child];
+      float tnear[4];
+      const unsigned mask = intersect_lanes(node, wray, t0f, limit, tnear);
+      if (mask != 0) {
+        e = nearest_and_push_rest(node, mask, tnear, stack, top);
+        continue;
+      }
     }
-    const WideNode& node = tree.surface_wide[e.child];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wray, ray.t_min, limit, tnear);
-    push_near_last(node, mask, tnear, stack, top);
+    do {
+      if (top == 0) return nearer;
+      e = stack[--top];
+    } while (e.tnear > limit);
   }
-  return nearer;
 }
 
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
+  // One set-up of the ray for every traversal below.
+  const RaySlabs slabs(ray.origin, ray.dir);
+  const WideRay wray(slabs.o, slabs.d, slabs.inv);
+  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   Span surface;
-  if (tree.surfaces.empty() || !surface_hit(tree, ray, surface)) return solid_first_hit(tree, ray, hit);
+  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, wray, surface))
+    return solid_first_hit(tree, ray, slabs, wray, tol, hit);
   // The surfaces first (a ground polygon is cheap and often near): the
   // solid then only matters up to it. A solid's face at the same t wins, so
   // the search goes a little past the surface.
   const double t = surface.t_in;
   RayD before = ray;
-  before.t_max =
-      std::min(ray.t_max,
-               just_past(t, std::max(2 * tolerance_for_ray(ray.origin, ray.dir).at(t), 1e-9 * std::fabs(t))));
-  if (solid_first_hit(tree, before, hit) && hit.t_in <= t) return true;
+  before.t_max = std::min(ray.t_max, just_past(t, std::max(2 * tol.at(t), 1e-9 * std::fabs(t))));
+  if (solid_first_hit(tree, before, slabs, wray, tol, hit) && hit.t_in <= t) return true;
   hit = surface;
   return true;
 }
 
 bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder) {
+  const RaySlabs slabs(ray.origin, ray.dir);
+  const WideRay wray(slabs.o, slabs.d, slabs.inv);
+  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   Span hit;
-  if (!tree.surfaces.empty() && surface_hit(tree, ray, hit)) return true;
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, true, hit, occluder);
-  return solid_first_hit(tree, ray, hit);
+  if (!tree.surfaces.empty() && surface_hit(tree, ray, slabs, wray, hit)) return true;
+  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, tol, true, hit, occluder);
+  return solid_first_hit(tree, ray, slabs, wray, tol, hit);
 }
 
 bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
@@ -296,12 +327,11 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
                     scratch_, out);
 }
 
-bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any_only, Span& hit,
+bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                                  const WideRay& wray, const SpanTolerance& tol, bool any_only, Span& hit,
                                   uint32_t* occluder) {
-  const RaySlabs slabs(ray.origin, ray.dir);
   double t0 = ray.t_min, t1 = ray.t_max;
   if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   // The union's first entry is its children's earliest; a tie goes as the
   // span merge has it (union_tie). A child is searched up to
   // a little past the best entry so that a tie is seen at all (a span
@@ -311,7 +341,8 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any
   // the root's box: a tolerance of 0 (a ray from the origin) would leave a
   // range too short to classify a piece in (its points underflow).
   const double window = std::isfinite(t1 - t0) ? 1e-9 * (t1 - t0) : 0;
-  double limit = t1;  // how far a child is searched
+  double limit = t1;                // how far a child is searched
+  float limit_f = float_up(limit);  // and no nearer, for the float box tests
   auto consider = [&](uint32_t child) {
     Span s;
     if (!child_first_span(tree, child, ray, t0, limit, tol, s)) return;
@@ -319,6 +350,7 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any
       hit = s;
       found = true;
       limit = std::min(t1, just_past(hit.t_in, std::max(2 * tol.at(hit.t_in), window)));
+      limit_f = float_up(limit);
     }
   };
   if (occluder && *occluder != kNoOccluder) {
@@ -338,25 +370,30 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any
   // items (first | kLeaf, count), with the distance at which its box starts.
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  stack[top++] = {0, 0, t0};
-  const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  while (top > 0) {
-    const WideStackEntry e = stack[--top];
-    if (e.tnear > limit) continue;
+  const float t0f = float_down(t0);
+  WideStackEntry e{0, 0, t0f};
+  for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
         consider(tree.root_items[i]);
         if (stop(tree.root_items[i])) return true;
       }
-      continue;
+    } else {
+      // The nearest lane hit is visited next without going through the stack.
+      const WideNode& node = tree.root_wide[e.child];
+      float tnear[4];
+      const unsigned mask = intersect_lanes(node, wray, t0f, limit_f, tnear);
+      if (mask != 0) {
+        e = nearest_and_push_rest(node, mask, tnear, stack, top);
+        continue;
+      }
     }
-    const WideNode& node = tree.root_wide[e.child];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wray, t0, limit, tnear);
-    push_near_last(node, mask, tnear, stack, top);
+    do {
+      if (top == 0) return found;
+      e = stack[--top];
+    } while (e.tnear > limit_f);
   }
-  return found;
 }
 
 }  // namespace raycast

@@ -46,7 +46,10 @@ struct CsgTree {
   std::vector<uint32_t> surfaces;       // primitive indices
   std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, when there are several
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
-  uint32_t depth = 0;                   // longest root-to-leaf path, in nodes
+  // Per primitive: 1 for a surface whose local frame is the world's (an NFF
+  // scene's polygons), whose rays need no transform and share one set-up.
+  std::vector<uint8_t> surface_in_world;
+  uint32_t depth = 0;  // longest root-to-leaf path, in nodes
 };
 
 /// Builds a binned-SAH BVH over the children of every union with at least
@@ -105,11 +108,13 @@ class CsgEvaluator {
   bool child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
                         const SpanTolerance& tol, Span& out);
   // The nearest crossing of any surface (CsgTree::surfaces).
-  static bool surface_hit(const CsgTree& tree, const RayD& ray, Span& hit);
-  bool solid_first_hit(const CsgTree& tree, const RayD& ray, Span& hit);
+  static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
+                          Span& hit);
+  bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
+                       const SpanTolerance& tol, Span& hit);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.
-  bool root_union_hit(const CsgTree& tree, const RayD& ray, bool any_only, Span& hit,
-                      uint32_t* occluder = nullptr);
+  bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
+                      const SpanTolerance& tol, bool any_only, Span& hit, uint32_t* occluder = nullptr);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;

@@ -67,15 +67,19 @@ void Mesh::build() {
 bool Mesh::closest_crossing(const Vec3& o, const Vec3& d, double t0, double t1, double& t,
                             uint32_t& triangle) const {
   if (nodes_.empty()) return false;
-  const detail::WatertightRay wray(o, d);
-  const WideRay wide(o, d);
+  return closest_crossing(detail::WatertightRay(o, d), WideRay(o, d), t0, t1, t, triangle);
+}
+
+bool Mesh::closest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
+                            double& t, uint32_t& triangle) const {
+  if (nodes_.empty()) return false;
+  const float t0f = float_down(t0);
+  float t1f = float_up(t1);  // never below t1: boxes are pruned against it
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  stack[top++] = {0, 0, t0};
+  WideStackEntry e{0, 0, t0f};
   bool found = false;
-  while (top > 0) {
-    const WideStackEntry e = stack[--top];
-    if (e.tnear > t1) continue;
+  for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
@@ -85,18 +89,26 @@ bool Mesh::closest_crossing(const Vec3& o, const Vec3& d, double t0, double t1, 
             (!found || ti < t || (ti == t && i < triangle))) {
           t = ti;
           t1 = ti;
+          t1f = float_up(ti);
           triangle = i;
           found = true;
         }
       }
-      continue;
+    } else {
+      // The nearest lane hit is visited next without going through the stack.
+      const WideNode& node = nodes_[e.child];
+      float tnear[4];
+      const unsigned mask = intersect_lanes(node, wide, t0f, t1f, tnear);
+      if (mask != 0) {
+        e = nearest_and_push_rest(node, mask, tnear, stack, top);
+        continue;
+      }
     }
-    const WideNode& node = nodes_[e.child];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wide, t0, t1, tnear);
-    push_near_last(node, mask, tnear, stack, top);
+    do {
+      if (top == 0) return found;
+      e = stack[--top];
+    } while (e.tnear > t1f);
   }
-  return found;
 }
 
 namespace detail {

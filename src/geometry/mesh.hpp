@@ -11,6 +11,10 @@
 
 namespace raycast {
 
+namespace detail {
+struct WatertightRay;
+}
+
 /// A triangle mesh in its local frame with a bounding volume hierarchy over
 /// its triangles. `face_of` maps each triangle to the polygon it came from.
 class Mesh {
@@ -39,6 +43,10 @@ class Mesh {
   /// false when there is none.
   bool closest_crossing(const Vec3& o, const Vec3& d, double t0, double t1, double& t,
                         uint32_t& triangle) const;
+  /// The same with the ray already prepared for both tests (the meshes of
+  /// a scene's surfaces that are in the world frame share them).
+  bool closest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
+                        double& t, uint32_t& triangle) const;
 
  private:
   void build();
@@ -109,13 +117,14 @@ void Mesh::for_each_crossing(const Vec3& o, const Vec3& d, double t0, double t1,
   if (nodes_.empty()) return;
   const detail::WatertightRay wray(o, d);
   const WideRay wide(o, d);
+  const float t0f = float_down(t0), t1f = float_up(t1);
   uint32_t stack[3 * kMaxBvhDepth + 1];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const WideNode& node = nodes_[stack[--top]];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wide, t0, t1, tnear);
+    float tnear[4];
+    const unsigned mask = intersect_lanes(node, wide, t0f, t1f, tnear);
     for (int lane = 0; lane < 4; ++lane) {
       if (!(mask & (1u << lane))) continue;
       const uint32_t child = node.child[lane];

@@ -146,15 +146,44 @@ TEST(Bvh, WideNodesHoldTheSameLeaves) {
   EXPECT_LT(wide.size(), bvh.nodes.size() / 2);  // about a third as many nodes
 }
 
-// The wide box test against the scalar slab test, including rays lying in
-// a slab's plane (zero direction components) and empty lanes.
+// The double-precision lane test that the float one replaced: the slab test
+// with the near plane chosen by the direction's sign, a NaN (a zero
+// direction component in a slab's plane) leaving the bound as it was.
+unsigned double_lanes(const std::vector<Box>& boxes, const Vec3& o, const Vec3& d, double t0, double t1,
+                      double tnear[4]) {
+  unsigned mask = 0;
+  for (int lane = 0; lane < 4; ++lane) {
+    double tn = t0, tf = t1;
+    for (int a = 0; a < 3; ++a) {
+      const double inv = 1.0 / d[a];
+      const bool neg = std::signbit(d[a]);
+      const double n = ((neg ? boxes[lane].hi[a] : boxes[lane].lo[a]) - o[a]) * inv;
+      const double f = ((neg ? boxes[lane].lo[a] : boxes[lane].hi[a]) - o[a]) * inv;
+      tn = n > tn ? n : tn;
+      tf = f < tf ? f : tf;
+    }
+    tnear[lane] = tn;
+    mask |= static_cast<unsigned>(tn <= tf) << lane;
+  }
+  return mask;
+}
+
+WideNode node_of(const std::vector<Box>& boxes) {
+  WideNode node{};
+  for (int lane = 0; lane < 4; ++lane) set_lane_box(node, lane, boxes[lane]);
+  return node;
+}
+
+// The float lane test against the scalar slab test, including rays lying in
+// a slab's plane (zero direction components) and empty lanes: it hits every
+// lane the slab test hits, enters no later, and on this grid of exact
+// numbers misses what the slab test misses but for the rare touching case.
 TEST(Bvh, WideLaneTestAgreesWithTheSlabTest) {
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> u(-2, 2);
   std::uniform_int_distribution<int> grid(-2, 2);
-  WideNode node{};
   std::vector<Box> boxes(4);
-  int hits = 0;
+  int hits = 0, extra = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     for (int lane = 0; lane < 4; ++lane) {
       Box b{{static_cast<double>(grid(rng)), static_cast<double>(grid(rng)), static_cast<double>(grid(rng))},
@@ -162,30 +191,125 @@ TEST(Bvh, WideLaneTestAgreesWithTheSlabTest) {
       b.hi = b.lo + Vec3{1, 1, 1};
       if (lane == 3) b = Box{};  // an empty lane
       boxes[lane] = b;
-      for (int a = 0; a < 3; ++a) {
-        node.lo[a][lane] = b.lo[a];
-        node.hi[a][lane] = b.hi[a];
-      }
     }
+    const WideNode node = node_of(boxes);
     // Origins and directions on the grid, so rays often lie in box planes.
     Vec3 o{static_cast<double>(grid(rng)), u(rng), static_cast<double>(grid(rng))};
     Vec3 d{static_cast<double>(grid(rng)), static_cast<double>(grid(rng)), u(rng)};
     if (trial % 3 == 0) d.z = 0;
     if (d.x == 0 && d.y == 0 && d.z == 0) d.x = 1;
     const WideRay wray(o, d);
-    double tnear[4];
+    ASSERT_TRUE(wray.in_range);
+    float tnear[4];
     const unsigned mask = intersect_lanes(node, wray, 0, 10, tnear);
+    EXPECT_EQ(mask & 8u, 0u) << "an empty lane was hit";
     for (int lane = 0; lane < 4; ++lane) {
       double t0 = 0, t1 = 10;
       const bool slab = !boxes[lane].empty() && clip_to_box(boxes[lane], o, d, t0, t1);
-      ASSERT_EQ(((mask >> lane) & 1) != 0, slab) << "trial " << trial << " lane " << lane;
+      const bool lane_hit = ((mask >> lane) & 1) != 0;
       if (slab) {
-        EXPECT_EQ(tnear[lane], t0);
+        ASSERT_TRUE(lane_hit) << "trial " << trial << " lane " << lane;
+        EXPECT_LE(tnear[lane], t0);
+        EXPECT_GE(tnear[lane], t0 - 1e-5 * (1 + std::fabs(t0)));
         ++hits;
+      } else {
+        extra += lane_hit;
       }
     }
   }
   EXPECT_GT(hits, 2000);
+  EXPECT_LT(extra, hits / 100);
+}
+
+// Float boxes never lose a hit that the double test on the double boxes
+// finds, nor enter later, whatever the magnitudes: boxes from 1e-40 to
+// 1e35, origins far away, directions with tiny, huge or zero components,
+// ranges that start behind the origin or run to infinity, and boxes that
+// the ray only touches (a corner, an edge or a face on the ray).
+TEST(Bvh, FloatLanesNeverMissWhatDoubleLanesHit) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1), ex(-40, 35);
+  auto magnitude = [&] { return std::pow(10.0, ex(rng)); };
+  int hits = 0, touching = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    const double scale = trial % 4 == 0 ? 1 : magnitude();
+    const Vec3 o = Vec3{u(rng), u(rng), u(rng)} * (trial % 5 == 0 ? magnitude() : scale);
+    Vec3 d{u(rng), u(rng), u(rng)};
+    for (int a = 0; a < 3; ++a) {
+      if (trial % 7 == a) d[a] = 0;
+      if (trial % 11 == a) d[a] *= 1e-25;
+      if (trial % 13 == a) d[a] *= 1e25;
+    }
+    if (d.x == 0 && d.y == 0 && d.z == 0) d.x = 1;
+    std::vector<Box> boxes(4);
+    for (int lane = 0; lane < 4; ++lane) {
+      Box b;
+      if (lane == 3 && trial % 2 == 0) {
+        // A box with a corner, edge or face on the ray at a random t.
+        const double t = u(rng) * scale;
+        const Vec3 p = o + t * d;
+        const double size = std::fabs(u(rng)) * (trial % 3 == 0 ? magnitude() : scale);
+        b = Box{p, p};
+        for (int a = 0; a < 3; ++a) {
+          const int side = std::uniform_int_distribution<int>(0, 2)(rng);
+          if (side == 0) b.hi[a] += size;
+          if (side == 1) b.lo[a] -= size;
+          if (side == 2) {
+            b.lo[a] -= size;
+            b.hi[a] += size;
+          }
+        }
+      } else {
+        const Vec3 c = o + u(rng) * scale * d + Vec3{u(rng), u(rng), u(rng)} * scale;
+        const double h = std::fabs(u(rng)) * (trial % 3 == 0 ? magnitude() : scale);
+        b = Box{c - Vec3{h, h, h}, c + Vec3{h, h, h}};
+      }
+      boxes[lane] = b;
+    }
+    const double t0 = trial % 6 == 0 ? -kInf : (trial % 6 == 1 ? -std::fabs(u(rng)) * scale : 0);
+    const double t1 = trial % 4 == 0 ? kInf : std::fabs(u(rng)) * scale * 2;
+    double dn[4];
+    const unsigned dmask = double_lanes(boxes, o, d, t0, t1, dn);
+    const WideNode node = node_of(boxes);
+    const WideRay wray(o, d);
+    float fn[4];
+    const unsigned fmask = intersect_lanes(node, wray, float_down(t0), float_up(t1), fn);
+    for (int lane = 0; lane < 4; ++lane) {
+      if (!((dmask >> lane) & 1)) continue;
+      ++hits;
+      touching += lane == 3 && trial % 2 == 0;
+      ASSERT_TRUE((fmask >> lane) & 1)
+          << "trial " << trial << " lane " << lane
+          << fmt::format(": o {} {} {} d {} {} {} t {} {}", o.x, o.y, o.z, d.x, d.y, d.z, t0, t1);
+      ASSERT_LE(fn[lane], dn[lane]) << "trial " << trial << " lane " << lane;
+    }
+  }
+  EXPECT_GT(hits, 100000);
+  EXPECT_GT(touching, 20000);
+}
+
+// Rounding a double to float towards either side.
+TEST(Bvh, FloatRoundingIsDirected) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1), ex(-320, 300);
+  for (int i = 0; i < 100000; ++i) {
+    const double x = u(rng) * std::pow(10.0, ex(rng));
+    const float lo = float_down(x), hi = float_up(x);
+    ASSERT_LE(static_cast<double>(lo), x) << x;
+    ASSERT_GE(static_cast<double>(hi), x) << x;
+    if (std::fabs(x) <= std::numeric_limits<float>::max() && std::fabs(x) >= 1e-37) {
+      EXPECT_LE(static_cast<double>(hi) - static_cast<double>(lo), 2.5e-7 * std::fabs(x)) << x;
+    }
+  }
+  EXPECT_EQ(float_down(0.0), 0.0f);
+  EXPECT_EQ(float_up(1.0), 1.0f);
+  EXPECT_EQ(float_down(kInf), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(float_down(1e300), std::numeric_limits<float>::max());
+  EXPECT_EQ(float_up(kInf), std::numeric_limits<float>::infinity());
+  EXPECT_EQ(float_down(-kInf), -std::numeric_limits<float>::infinity());
+  EXPECT_EQ(float_up(-1e300), -std::numeric_limits<float>::max());
+  EXPECT_LT(float_down(-1e-300), 0.0f);
+  EXPECT_GT(float_up(1e-300), 0.0f);
 }
 
 std::string random_solid(std::mt19937& rng, int i) {
