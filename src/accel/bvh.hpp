@@ -130,7 +130,7 @@ struct WideRay {
       const auto hi = static_cast<uint32_t>(offsetof(WideNode, hi) + 16 * a);
       near_offset[a] = neg ? hi : lo;
       far_offset[a] = neg ? lo : hi;
-      ok &= (std::fabs(origin[a]) <= 1e30) & (((ai >= 1e-30) & (ai <= 1e30)) | (ai == kInf));
+      ok = ok && std::fabs(origin[a]) <= 1e30 && (ai == kInf || (ai >= 1e-30 && ai <= 1e30));
     }
     in_range = ok;
   }

@@ -148,10 +148,12 @@ void build_surface_bvh(CsgTree& tree) {
       for (int j = 0; j < 4; ++j) identity &= m.m[i][j] == (i == j ? 1.0 : 0.0);
     tree.surface_in_world[id] = identity;
   }
-  if (tree.surfaces.size() < 4) return;  // a few are tested one by one
+  if (tree.surfaces.size() < 2) return;  // one is tested on its own
   std::vector<Box> boxes;
   for (uint32_t id : tree.surfaces) boxes.push_back(tree.primitives[id].world_box);
-  const Bvh bvh = build_bvh(boxes);
+  BvhBuildOptions options;
+  options.max_leaf = 1;
+  const Bvh bvh = build_bvh(boxes, options);
   tree.surface_wide = collapse_to_wide(bvh);
   for (uint32_t i : bvh.order) tree.surface_items.push_back(tree.surfaces[i]);
 }
@@ -223,39 +225,46 @@ bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const R
 }
 
 bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                               const WideRay& wray, Span& hit) {
+                               const WideRay& wray, bool any_only, Span& hit) {
   bool nearer = false;
   // The watertight test's set-up for meshes in the world frame, made at
   // the first one.
   std::optional<detail::WatertightRay> world_ray;
+  // Whether surface `id` is crossed before the nearest so far (any_only:
+  // at all); true only then.
   auto test = [&](uint32_t id) {
     const Primitive& prim = tree.primitives[id];
     const double t_end = nearer ? hit.t_in : ray.t_max;
-    // The box only decides whether to look: a range clipped to a thin box
-    // could cut off the crossing it holds by an ulp.
-    double t0 = ray.t_min, t1 = t_end;
-    if (!clip_to_box(prim.world_box, slabs, t0, t1)) return;
     const Mesh& mesh = tree.meshes[prim.mesh];
     double t;
     uint32_t triangle;
     if (!tree.surface_in_world.empty() && tree.surface_in_world[id]) {
       if (!world_ray) world_ray.emplace(ray.origin, ray.dir);
-      if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return;
+      if (any_only) return mesh.any_crossing(*world_ray, wray, ray.t_min, t_end);
+      if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return false;
     } else {
       const Vec3 o = prim.xf.local_from_world.point(ray.origin);
       const Vec3 d = prim.xf.local_from_world.direction(ray.dir);
-      if (!mesh.closest_crossing(o, d, ray.t_min, t_end, t, triangle)) return;
+      if (!mesh.closest_crossing(o, d, ray.t_min, t_end, t, triangle)) return false;
+      if (any_only) return true;
     }
     // On a tie the lower primitive wins, whatever the order of the search.
-    if (nearer && !(t < hit.t_in || (t == hit.t_in && id < hit.in.primitive))) return;
+    if (nearer && !(t < hit.t_in || (t == hit.t_in && id < hit.in.primitive))) return false;
     hit = Span{t, t, {id, triangle}, {id, triangle}};
     nearer = true;
+    return true;
   };
   if (tree.surface_wide.empty()) {
-    for (uint32_t id : tree.surfaces) test(id);
+    for (uint32_t id : tree.surfaces) {
+      // The box only decides whether to look: a range clipped to a thin box
+      // could cut off the crossing it holds by an ulp.
+      double t0 = ray.t_min, t1 = nearer ? hit.t_in : ray.t_max;
+      if (clip_to_box(tree.primitives[id].world_box, slabs, t0, t1) && test(id) && any_only) return true;
+    }
     return nearer;
   }
-  // Many surfaces (an NFF scene has one per material): nearest boxes first.
+  // Nearest boxes first; a leaf is one surface, whose box its lane has
+  // just been tested against.
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
   const float t0f = float_down(ray.t_min);
@@ -264,8 +273,11 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
   for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
-      for (uint32_t k = first; k < first + e.count; ++k) test(tree.surface_items[k]);
-      if (nearer) limit = float_up(hit.t_in);
+      for (uint32_t k = first; k < first + e.count; ++k)
+        if (test(tree.surface_items[k])) {
+          if (any_only) return true;
+          limit = float_up(hit.t_in);
+        }
     } else {
       const WideNode& node = tree.surface_wide[e.child];
       float tnear[4];
@@ -286,10 +298,15 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   // One set-up of the ray for every traversal below.
   const RaySlabs slabs(ray.origin, ray.dir);
   const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
+  // (No solid, no tolerance needed.)
+  const SpanTolerance tol = tree.nodes.empty() ? SpanTolerance{} : tolerance_for_ray(ray.origin, ray.dir);
   Span surface;
-  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, wray, surface))
+  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, wray, false, surface))
     return solid_first_hit(tree, ray, slabs, wray, tol, hit);
+  if (tree.nodes.empty()) {
+    hit = surface;
+    return true;
+  }
   // The surfaces first (a ground polygon is cheap and often near): the
   // solid then only matters up to it. A solid's face at the same t wins, so
   // the search goes a little past the surface.
@@ -304,9 +321,10 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
 bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder) {
   const RaySlabs slabs(ray.origin, ray.dir);
   const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   Span hit;
-  if (!tree.surfaces.empty() && surface_hit(tree, ray, slabs, wray, hit)) return true;
+  if (!tree.surfaces.empty() && surface_hit(tree, ray, slabs, wray, true, hit)) return true;
+  if (tree.nodes.empty()) return false;
+  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, tol, true, hit, occluder);
   return solid_first_hit(tree, ray, slabs, wray, tol, hit);
 }

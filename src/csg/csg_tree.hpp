@@ -44,7 +44,7 @@ struct CsgTree {
   // Open meshes (an NFF scene's polygons, a terrain): surfaces with no
   // inside, outside the CSG tree. first_hit and any_hit see them; spans do not.
   std::vector<uint32_t> surfaces;       // primitive indices
-  std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, when there are several
+  std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, one surface a leaf
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
   // Per primitive: 1 for a surface whose local frame is the world's (an NFF
   // scene's polygons), whose rays need no transform and share one set-up.
@@ -57,8 +57,9 @@ struct CsgTree {
 /// thousands), and the root union's wide closest-hit hierarchy.
 void build_union_bvhs(CsgTree& tree, uint32_t min_children = 8);
 
-/// Builds the wide hierarchy over the surfaces' world boxes (when there
-/// are at least 4 surfaces).
+/// Builds the wide hierarchy over the surfaces' world boxes when there are
+/// several, one surface per leaf (a surface costs a whole mesh traversal;
+/// a box, one lane).
 void build_surface_bvh(CsgTree& tree);
 
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
@@ -108,8 +109,9 @@ class CsgEvaluator {
   bool child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
                         const SpanTolerance& tol, Span& out);
   // The nearest crossing of any surface (CsgTree::surfaces).
+  // any_only: whether there is one at all (then hit is not filled in).
   static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
-                          Span& hit);
+                          bool any_only, Span& hit);
   bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
                        const SpanTolerance& tol, Span& hit);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.

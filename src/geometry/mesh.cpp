@@ -61,7 +61,12 @@ void Mesh::build() {
   face_of_ = std::move(faces);
   corners_.resize(n);
   for (size_t i = 0; i < n; ++i)
-    corners_[i] = {vertices_[triangles_[i][0]], vertices_[triangles_[i][1]], vertices_[triangles_[i][2]]};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = vertices_[triangles_[i][k]];
+      corners_[i].v[k][0] = p.x;
+      corners_[i].v[k][1] = p.y;
+      corners_[i].v[k][2] = p.z;
+    }
 }
 
 bool Mesh::closest_crossing(const Vec3& o, const Vec3& d, double t0, double t1, double& t,
@@ -71,6 +76,18 @@ bool Mesh::closest_crossing(const Vec3& o, const Vec3& d, double t0, double t1, 
 }
 
 bool Mesh::closest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
+                            double& t, uint32_t& triangle) const {
+  return nearest_crossing<false>(wray, wide, t0, t1, t, triangle);
+}
+
+bool Mesh::any_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1) const {
+  double t;
+  uint32_t triangle;
+  return nearest_crossing<true>(wray, wide, t0, t1, t, triangle);
+}
+
+template <bool kAny>
+bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
                             double& t, uint32_t& triangle) const {
   if (nodes_.empty()) return false;
   const float t0f = float_down(t0);
@@ -83,10 +100,11 @@ bool Mesh::closest_crossing(const detail::WatertightRay& wray, const WideRay& wi
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
-        const auto& c = corners_[i];
+        const auto& c = corners_[i].v;
         double ti;
         if (wray.intersect(c[0], c[1], c[2], ti) && ti >= t0 && ti <= t1 &&
             (!found || ti < t || (ti == t && i < triangle))) {
+          if constexpr (kAny) return true;
           t = ti;
           t1 = ti;
           t1f = float_up(ti);
@@ -124,6 +142,9 @@ WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : o(origin) {
   sx = d[kx] / d[kz];
   sy = d[ky] / d[kz];
   sz = 1.0 / d[kz];
+  ox = o[kx];
+  oy = o[ky];
+  oz = o[kz];
 }
 
 }  // namespace detail

@@ -47,17 +47,27 @@ class Mesh {
   /// a scene's surfaces that are in the world frame share them).
   bool closest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
                         double& t, uint32_t& triangle) const;
+  /// Whether there is any crossing with t in [t0, t1] (a shadow ray's
+  /// question): stops at the first one found.
+  bool any_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1) const;
 
  private:
   void build();
+  template <bool kAny>
+  bool nearest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
+                        double& t, uint32_t& triangle) const;
 
   std::vector<Vec3> vertices_;
   std::vector<std::array<uint32_t, 3>> triangles_;
   std::vector<uint32_t> face_of_;
   std::vector<WideNode> nodes_;  // over triangles_, which are in leaf order
   // Each triangle's corners, in leaf order: the per-ray loop reads them
-  // one after another instead of through the index array.
-  std::vector<std::array<Vec3, 3>> corners_;
+  // one after another instead of through the index array, and picks their
+  // coordinates by the ray's axis permutation with a plain indexed load.
+  struct Corners {
+    double v[3][3];  // corner, then x y z
+  };
+  std::vector<Corners> corners_;
   Box bounds_;
   size_t boundary_edges_ = 0;
   double build_ms_ = 0;
@@ -75,8 +85,15 @@ struct WatertightRay {
   int kx, ky, kz;
   double sx, sy, sz;
   Vec3 o;
+  double ox, oy, oz;  // o[kx], o[ky], o[kz]
   explicit WatertightRay(const Vec3& origin, const Vec3& d);
   bool intersect(const Vec3& a, const Vec3& b, const Vec3& c, double& t) const;
+  /// The same test with the corners as x, y, z arrays (bit for bit the same
+  /// operations).
+  bool intersect(const double* a, const double* b, const double* c, double& t) const;
+  /// The test on the corners relative to the origin, permuted (A[kx], ...).
+  bool intersect_permuted(double akx, double aky, double akz, double bkx, double bky, double bkz, double ckx,
+                          double cky, double ckz, double& t) const;
 };
 
 // Sign of the edge function P×Q, with the point perturbed by (δ, δ²) when it
@@ -91,9 +108,20 @@ inline int edge_sign(double e, double px, double py, double qx, double qy) {
 
 inline bool WatertightRay::intersect(const Vec3& a, const Vec3& b, const Vec3& c, double& t) const {
   const Vec3 A = a - o, B = b - o, C = c - o;
-  const double Ax = A[kx] - sx * A[kz], Ay = A[ky] - sy * A[kz];
-  const double Bx = B[kx] - sx * B[kz], By = B[ky] - sy * B[kz];
-  const double Cx = C[kx] - sx * C[kz], Cy = C[ky] - sy * C[kz];
+  return intersect_permuted(A[kx], A[ky], A[kz], B[kx], B[ky], B[kz], C[kx], C[ky], C[kz], t);
+}
+
+inline bool WatertightRay::intersect(const double* a, const double* b, const double* c, double& t) const {
+  return intersect_permuted(a[kx] - ox, a[ky] - oy, a[kz] - oz, b[kx] - ox, b[ky] - oy, b[kz] - oz,
+                            c[kx] - ox, c[ky] - oy, c[kz] - oz, t);
+}
+
+inline bool WatertightRay::intersect_permuted(double akx, double aky, double akz, double bkx, double bky,
+                                              double bkz, double ckx, double cky, double ckz,
+                                              double& t) const {
+  const double Ax = akx - sx * akz, Ay = aky - sy * akz;
+  const double Bx = bkx - sx * bkz, By = bky - sy * bkz;
+  const double Cx = ckx - sx * ckz, Cy = cky - sy * ckz;
   // Edge functions: U for edge B→C, V for C→A, W for A→B (point at origin).
   const double U = Bx * Cy - By * Cx;
   const double V = Cx * Ay - Cy * Ax;
@@ -105,7 +133,7 @@ inline bool WatertightRay::intersect(const Vec3& a, const Vec3& b, const Vec3& c
   if (su != sv || sv != sw) return false;
   const double det = U + V + W;
   if (det == 0) return false;
-  const double T = U * (sz * A[kz]) + V * (sz * B[kz]) + W * (sz * C[kz]);
+  const double T = U * (sz * akz) + V * (sz * bkz) + W * (sz * ckz);
   t = T / det;
   return std::isfinite(t);
 }
@@ -134,7 +162,7 @@ void Mesh::for_each_crossing(const Vec3& o, const Vec3& d, double t0, double t1,
       }
       const uint32_t first = child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + node.count[lane]; ++i) {
-        const auto& c = corners_[i];
+        const auto& c = corners_[i].v;
         double t;
         if (wray.intersect(c[0], c[1], c[2], t) && t >= t0 && t <= t1) sink(t, i);
       }

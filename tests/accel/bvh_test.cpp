@@ -407,10 +407,26 @@ TEST(MeshBvh, ClosestCrossingIsTheNearestOfAll) {
     uint32_t tri;
     const bool found = mesh.closest_crossing(o, d, 0, kInf, t, tri);
     ASSERT_EQ(found, std::isfinite(best)) << "ray " << r;
+    // The prepared-ray form, and the any-crossing question over ranges
+    // that end before, at and after the nearest crossing.
+    const detail::WatertightRay wray(o, d);
+    const WideRay wide(o, d);
+    double t2 = 0;
+    uint32_t tri2 = 0;
+    ASSERT_EQ(mesh.closest_crossing(wray, wide, 0, kInf, t2, tri2), found);
+    EXPECT_TRUE(mesh.any_crossing(wray, wide, 0, kInf) == found);
+    for (double f : {0.5, 0.999999, 1.0, 1.000001}) {
+      const double t1 = found ? best * f : 1e3 * f;
+      bool any = false;
+      mesh.for_each_crossing(o, d, 0, t1, [&](double, uint32_t) { any = true; });
+      EXPECT_EQ(mesh.any_crossing(wray, wide, 0, t1), any) << "ray " << r << " f " << f;
+    }
     if (!found) continue;
     ++hits;
     EXPECT_EQ(t, best);
     EXPECT_EQ(tri, best_tri);
+    EXPECT_EQ(t2, best);
+    EXPECT_EQ(tri2, best_tri);
   }
   EXPECT_GT(hits, 1000);
 }
@@ -426,7 +442,10 @@ TEST(Surfaces, HierarchySameFirstHitsAsTestingEach) {
                                        i % 10 == 0 ? 0.0 : 3 * u(rng), 90 * u(rng), 90 * u(rng));
     const std::string square =
         "polyhedron(points = [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], faces = [[0, 1, 2, 3]]);\n";
-    text += (i % 10 == 0 ? std::string("translate([0, 0, 0.5]) ") : at) + square;
+    // Untransformed squares (in the world frame, so they share the ray's
+    // set-up) lie on top of each other: ties.
+    text +=
+        (i % 10 == 0 ? std::string("translate([0, 0, 0.5]) ") : (i % 10 == 5 ? std::string() : at)) + square;
   }
   const auto with = build_scene(text, "s.csg", BuildOptions{true});
   const auto without = build_scene(text, "s.csg", BuildOptions{false});
@@ -436,11 +455,13 @@ TEST(Surfaces, HierarchySameFirstHitsAsTestingEach) {
   int hits = 0;
   for (int r = 0; r < 5000; ++r) {
     const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
-    const RayD ray{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, kInf};
+    // Some shadow-like rays stop short.
+    const RayD ray{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, r % 3 == 0 ? 0.7 : kInf};
     Span a, b;
     const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(without->tree, ray, b);
     ASSERT_EQ(fa, fb) << "ray " << r;
     EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
+    EXPECT_EQ(eval.any_hit(without->tree, ray), fb);
     if (!fa) continue;
     ++hits;
     EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;

@@ -2,9 +2,11 @@
 // public API (so transforms and the CSG evaluator are on the path too).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <random>
 
+#include "geometry/mesh.hpp"
 #include "support/scene_helpers.hpp"
 
 namespace raycast {
@@ -250,6 +252,32 @@ TEST(Polyhedron, RaysThroughEdgesAndVerticesKeepParity) {
   ASSERT_EQ(segs.size(), 1u);
   EXPECT_NEAR(segs[0].in.point.z, 1, 1e-12);
   EXPECT_NEAR(segs[0].out.point.z, 0, 1e-12);
+}
+
+// The watertight test on corners stored as x, y, z arrays (the mesh's leaf
+// layout) gives the very same answers as on Vec3 corners: hit or miss and
+// t to the bit, on a grid where rays often pass through edges and vertices.
+TEST(Polyhedron, WatertightTestSameOnArraysAndVectors) {
+  std::mt19937 rng(21);
+  std::uniform_int_distribution<int> q(-4, 4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int hits = 0;
+  for (int i = 0; i < 20000; ++i) {
+    auto grid = [&] { return Vec3{q(rng) / 4.0, q(rng) / 4.0, q(rng) / 4.0}; };
+    const Vec3 a = grid(), b = grid(), c = grid();
+    const Vec3 o = i % 2 ? grid() * 3 : Vec3{3 * u(rng), 3 * u(rng), 3 * u(rng)};
+    Vec3 d = i % 3 ? grid() - o : Vec3{u(rng), u(rng), u(rng)};
+    if (dot(d, d) == 0) d = {0, 0, 1};
+    const detail::WatertightRay ray(o, d);
+    const double av[3] = {a.x, a.y, a.z}, bv[3] = {b.x, b.y, b.z}, cv[3] = {c.x, c.y, c.z};
+    double t1 = -1, t2 = -2;
+    const bool h1 = ray.intersect(a, b, c, t1), h2 = ray.intersect(av, bv, cv, t2);
+    ASSERT_EQ(h1, h2) << "triangle " << i;
+    if (!h1) continue;
+    ++hits;
+    EXPECT_EQ(std::bit_cast<uint64_t>(t1), std::bit_cast<uint64_t>(t2)) << "triangle " << i;
+  }
+  EXPECT_GT(hits, 1000);
 }
 
 TEST(Polyhedron, CubeMeshMatchesCubeOnRandomRaysThroughEdges) {
