@@ -102,8 +102,9 @@ std::vector<WideNode> collapse_to_wide(const Bvh& bvh);
 /// out no larger and the far plane's no smaller than with the exact origin;
 /// each value four times, as the lane test loads them. A ray whose numbers
 /// leave float's range (|o| > 1e30, or a reciprocal beyond [1e-30, 1e30]
-/// that is not the infinity of a zero component) is not `in_range`: for it
-/// every lane counts as hit, which is slow and safe.
+/// that is not the infinity of a zero component) is not `in_range`: its
+/// reciprocals are NaN, so that no plane constrains it and every lane
+/// counts as hit, which is slow and safe.
 struct WideRay {
   alignas(16) float o_near[3][4];
   alignas(16) float o_far[3][4];
@@ -117,22 +118,22 @@ struct WideRay {
     bool ok = true;
     for (int a = 0; a < 3; ++a) {
       const bool neg = std::signbit(dir[a]);
-      const double o = std::clamp(origin[a], -1e30, 1e30), i = reciprocal[a], ai = std::fabs(i);
+      const double o = std::clamp(origin[a], -1e30, 1e30), ai = std::fabs(reciprocal[a]);
       // One float ulp (and a little) either side of o, then rounded to the
       // nearest float: still on that side of o (|o| > 1e-30 or not).
       const double pad = std::fabs(o) * 0x1p-23 + 0x1p-140;
       const float up = static_cast<float>(o + pad), down = static_cast<float>(o - pad);
-      const float fi = static_cast<float>(std::isinf(i) ? i : std::clamp(i, -1e30, 1e30));
       fill(o_near[a], neg ? down : up);
       fill(o_far[a], neg ? up : down);
-      fill(inv[a], fi);
+      ok &= std::fabs(origin[a]) <= 1e30 && (ai <= 1e30 ? ai >= 1e-30 : ai == kInf);
       const auto lo = static_cast<uint32_t>(offsetof(WideNode, lo) + 16 * a);
       const auto hi = static_cast<uint32_t>(offsetof(WideNode, hi) + 16 * a);
       near_offset[a] = neg ? hi : lo;
       far_offset[a] = neg ? lo : hi;
-      ok = ok && std::fabs(origin[a]) <= 1e30 && (ai == kInf || (ai >= 1e-30 && ai <= 1e30));
     }
     in_range = ok;
+    for (int a = 0; a < 3; ++a)
+      fill(inv[a], ok ? static_cast<float>(reciprocal[a]) : std::numeric_limits<float>::quiet_NaN());
   }
   static void fill(float* v, float x) {
 #if defined(__SSE2__)
@@ -157,19 +158,19 @@ struct WideRay {
 /// entry. The float error is bounded (Higham, "Accuracy and Stability of
 /// Numerical Algorithms", 2.2): the origins are rounded to the safe side,
 /// the difference, the reciprocal and the product each carry a relative
-/// error below 2^-24, so the result is within a relative 2^-22 of a
-/// distance no later (near) or no earlier (far) than the exact one; the
-/// bounds are then widened by a relative 2^-20 and by 2^-125 (for products
-/// that underflow), and kept within +-2^127 (for ones that overflow). A
-/// zero direction component gives NaN in a slab's plane, which maxps/minps
-/// turn into "no constraint" (they return their second operand for a NaN),
-/// and +-inf elsewhere, as in the double test.
+/// error below 2^-24 and keep their sign, so the result is within a
+/// relative 2^-22 of a distance no later (near) or no earlier (far) than
+/// the exact one; the bounds are then widened by a relative 2^-20 and by
+/// 2^-125 (for products that underflow), and the entry kept below 2^127
+/// (for products that overflow). With t0 >= 0 the entry is never negative
+/// and an exit below zero cannot meet it, so one side of the widening is
+/// enough (Ize, "Robust BVH Ray Traversal", JCGT 2(2), 2013, does the
+/// same for t >= 0). A zero direction component gives NaN in a slab's
+/// plane, which maxps/minps turn into "no constraint" (they return their
+/// second operand for a NaN), and +-inf elsewhere, as in the double test.
 inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0, float t1, float tnear[4]) {
+  constexpr float kDown = 1.0f - 0x1p-20f, kUp = 1.0f + 0x1p-20f, kTiny = 0x1p-125f, kBig = 0x1p127f;
 #if defined(__SSE2__)
-  if (!r.in_range) {
-    _mm_storeu_ps(tnear, _mm_set1_ps(t0));
-    return 0xfu;
-  }
   __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
   for (int a = 0; a < 3; ++a) {
     const __m128 inv = _mm_load_ps(r.inv[a]);
@@ -178,17 +179,19 @@ inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0
     tf = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a])), inv),
                     tf);
   }
-  const __m128 down = _mm_set1_ps(1.0f - 0x1p-20f), up = _mm_set1_ps(1.0f + 0x1p-20f);
-  const __m128 tiny = _mm_set1_ps(0x1p-125f), big = _mm_set1_ps(0x1p127f);
-  tn = _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny), big);
-  tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny), -big);
+  const __m128 down = _mm_set1_ps(kDown), up = _mm_set1_ps(kUp), tiny = _mm_set1_ps(kTiny);
+  if (t0 >= 0) {
+    tn = _mm_min_ps(_mm_sub_ps(_mm_mul_ps(tn, down), tiny), _mm_set1_ps(kBig));
+    tf = _mm_add_ps(_mm_mul_ps(tf, up), tiny);
+  } else {
+    tn =
+        _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny), _mm_set1_ps(kBig));
+    tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny),
+                    _mm_set1_ps(-kBig));
+  }
   _mm_storeu_ps(tnear, tn);
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
-  if (!r.in_range) {
-    for (int i = 0; i < 4; ++i) tnear[i] = t0;
-    return 0xfu;
-  }
   float tn[4], tf[4];
   for (int i = 0; i < 4; ++i) {
     tn[i] = t0;
@@ -206,10 +209,8 @@ inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0
   }
   unsigned mask = 0;
   for (int i = 0; i < 4; ++i) {
-    const float n =
-        std::min(std::min(tn[i] * (1.0f - 0x1p-20f), tn[i] * (1.0f + 0x1p-20f)) - 0x1p-125f, 0x1p127f);
-    const float f =
-        std::max(std::max(tf[i] * (1.0f - 0x1p-20f), tf[i] * (1.0f + 0x1p-20f)) + 0x1p-125f, -0x1p127f);
+    const float n = std::min(std::min(tn[i] * kDown, tn[i] * kUp) - kTiny, kBig);
+    const float f = std::max(std::max(tf[i] * kDown, tf[i] * kUp) + kTiny, -kBig);
     tnear[i] = n;
     mask |= static_cast<unsigned>(n <= f) << i;
   }

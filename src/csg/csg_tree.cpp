@@ -1,6 +1,7 @@
 #include "csg/csg_tree.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <limits>
 #include <optional>
 
@@ -148,7 +149,7 @@ void build_surface_bvh(CsgTree& tree) {
       for (int j = 0; j < 4; ++j) identity &= m.m[i][j] == (i == j ? 1.0 : 0.0);
     tree.surface_in_world[id] = identity;
   }
-  if (tree.surfaces.size() < 2) return;  // one is tested on its own
+  if (tree.surfaces.size() < 2) return;  // one is tested on its own, against its box
   std::vector<Box> boxes;
   for (uint32_t id : tree.surfaces) boxes.push_back(tree.primitives[id].world_box);
   BvhBuildOptions options;
@@ -263,12 +264,33 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     }
     return nearer;
   }
+  const float t0f = float_down(ray.t_min);
+  float limit = float_up(ray.t_max);  // never below the nearest crossing so far
+  if (tree.surface_wide.size() == 1) {
+    // Up to four surfaces (an NFF scene has one per material): one node
+    // whose lanes are the surfaces, nearest first.
+    const WideNode& node = tree.surface_wide[0];
+    float tnear[4];
+    unsigned mask = intersect_lanes(node, wray, t0f, limit, tnear);
+    while (mask != 0) {
+      int lane = std::countr_zero(mask);
+      for (unsigned m = mask & (mask - 1); m != 0; m &= m - 1) {
+        const int other = std::countr_zero(m);
+        if (tnear[other] < tnear[lane]) lane = other;
+      }
+      mask &= ~(1u << lane);
+      if (tnear[lane] > limit) break;  // and so are the rest
+      if (test(tree.surface_items[node.child[lane] & ~WideNode::kLeaf])) {
+        if (any_only) return true;
+        limit = float_up(hit.t_in);
+      }
+    }
+    return nearer;
+  }
   // Nearest boxes first; a leaf is one surface, whose box its lane has
   // just been tested against.
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  const float t0f = float_down(ray.t_min);
-  float limit = float_up(ray.t_max);  // never below the nearest crossing so far
   WideStackEntry e{0, 0, t0f};
   for (;;) {
     if (e.child & WideNode::kLeaf) {
