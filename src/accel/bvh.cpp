@@ -9,6 +9,14 @@
 
 namespace raycast {
 
+namespace detail {
+alignas(16) const float kLaneConstants[5][4] = {{kLaneDown, kLaneDown, kLaneDown, kLaneDown},
+                                                {kLaneUp, kLaneUp, kLaneUp, kLaneUp},
+                                                {kLaneTiny, kLaneTiny, kLaneTiny, kLaneTiny},
+                                                {kLaneBig, kLaneBig, kLaneBig, kLaneBig},
+                                                {-kLaneBig, -kLaneBig, -kLaneBig, -kLaneBig}};
+}  // namespace detail
+
 namespace {
 
 constexpr int kBins = 16;  // per axis; Wald (2007) finds 16 close to the full sweep

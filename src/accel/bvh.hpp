@@ -168,8 +168,16 @@ struct WideRay {
 /// same for t >= 0). A zero direction component gives NaN in a slab's
 /// plane, which maxps/minps turn into "no constraint" (they return their
 /// second operand for a NaN), and +-inf elsewhere, as in the double test.
+namespace detail {
+inline constexpr float kLaneDown = 1.0f - 0x1p-20f, kLaneUp = 1.0f + 0x1p-20f, kLaneTiny = 0x1p-125f,
+                       kLaneBig = 0x1p127f;
+// The widening constants four times over (down, up, tiny, big, -big), in
+// bvh.cpp: out of the compiler's sight, they stay memory operands instead
+// of being rebuilt from a scalar at every node.
+alignas(16) extern const float kLaneConstants[5][4];
+}  // namespace detail
+
 inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0, float t1, float tnear[4]) {
-  constexpr float kDown = 1.0f - 0x1p-20f, kUp = 1.0f + 0x1p-20f, kTiny = 0x1p-125f, kBig = 0x1p127f;
 #if defined(__SSE2__)
   __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
   for (int a = 0; a < 3; ++a) {
@@ -179,19 +187,22 @@ inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0
     tf = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a])), inv),
                     tf);
   }
-  const __m128 down = _mm_set1_ps(kDown), up = _mm_set1_ps(kUp), tiny = _mm_set1_ps(kTiny);
+  const auto& kConst = detail::kLaneConstants;
+  const __m128 down = _mm_load_ps(kConst[0]), up = _mm_load_ps(kConst[1]), tiny = _mm_load_ps(kConst[2]);
   if (t0 >= 0) {
-    tn = _mm_min_ps(_mm_sub_ps(_mm_mul_ps(tn, down), tiny), _mm_set1_ps(kBig));
+    tn = _mm_min_ps(_mm_sub_ps(_mm_mul_ps(tn, down), tiny), _mm_load_ps(kConst[3]));
     tf = _mm_add_ps(_mm_mul_ps(tf, up), tiny);
   } else {
-    tn =
-        _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny), _mm_set1_ps(kBig));
+    tn = _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny),
+                    _mm_load_ps(kConst[3]));
     tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny),
-                    _mm_set1_ps(-kBig));
+                    _mm_load_ps(kConst[4]));
   }
   _mm_storeu_ps(tnear, tn);
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
+  constexpr float kDown = detail::kLaneDown, kUp = detail::kLaneUp, kTiny = detail::kLaneTiny,
+                  kBig = detail::kLaneBig;
   float tn[4], tf[4];
   for (int i = 0; i < 4; ++i) {
     tn[i] = t0;
