@@ -64,6 +64,16 @@ inline float float_down(double x) {
   return f;
 }
 inline float float_up(double x) { return -float_down(-x); }
+/// A float no less than x, at most an ulp or two above float_up(x), without
+/// a branch on x (the distance limits of a traversal, which change with
+/// every hit: float_up's test would be a coin toss for the predictor).
+/// x + |x| 2^-23 + 2^-140 rounds to a float still above x.
+inline float float_above(double x) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  const double y = x + (std::fabs(x) * 0x1p-23 + 0x1p-140);
+  const auto f = static_cast<float>(std::clamp(y, -kMax, kMax));
+  return y > kMax ? std::numeric_limits<float>::infinity() : f;
+}
 
 /// Four children per node, their boxes stored axis by axis so that one
 /// SSE instruction tests a plane of all four (Embree's BVH4 layout). The
@@ -95,6 +105,15 @@ inline void set_lane_box(WideNode& node, int lane, const Box& box) {
 /// one node with one leaf lane.
 std::vector<WideNode> collapse_to_wide(const Bvh& bvh);
 
+namespace detail {
+inline constexpr float kLaneDown = 1.0f - 0x1p-20f, kLaneUp = 1.0f + 0x1p-20f, kLaneTiny = 0x1p-125f,
+                       kLaneBig = 0x1p127f;
+// The widening constants four times over (down, up, tiny, big, -big), in
+// bvh.cpp: out of the compiler's sight, they stay memory operands instead
+// of being rebuilt from a scalar at every node.
+alignas(16) extern const float kLaneConstants[5][4];
+}  // namespace detail
+
 /// A ray prepared for the float lane test. Per axis: where in a node its
 /// near and far planes are (the far plane is `lo` when the direction is
 /// negative), the reciprocal direction in float, and the origin rounded to
@@ -109,6 +128,10 @@ struct WideRay {
   alignas(16) float o_near[3][4];
   alignas(16) float o_far[3][4];
   alignas(16) float inv[3][4];
+  // The reciprocals times 1 - 2^-20 and 1 + 2^-20: the entry and exit of a
+  // test with t0 >= 0, widened in the same multiplication.
+  alignas(16) float inv_down[3][4];
+  alignas(16) float inv_up[3][4];
   uint32_t near_offset[3], far_offset[3];  // byte offsets of the planes in a WideNode
   bool in_range;
   WideRay(const Vec3& origin, const Vec3& dir)
@@ -132,8 +155,12 @@ struct WideRay {
       far_offset[a] = neg ? lo : hi;
     }
     in_range = ok;
-    for (int a = 0; a < 3; ++a)
-      fill(inv[a], ok ? static_cast<float>(reciprocal[a]) : std::numeric_limits<float>::quiet_NaN());
+    for (int a = 0; a < 3; ++a) {
+      const float i = ok ? static_cast<float>(reciprocal[a]) : std::numeric_limits<float>::quiet_NaN();
+      fill(inv[a], i);
+      fill(inv_down[a], i * detail::kLaneDown);
+      fill(inv_up[a], i * detail::kLaneUp);
+    }
   }
   static void fill(float* v, float x) {
 #if defined(__SSE2__)
@@ -168,17 +195,32 @@ struct WideRay {
 /// same for t >= 0). A zero direction component gives NaN in a slab's
 /// plane, which maxps/minps turn into "no constraint" (they return their
 /// second operand for a NaN), and +-inf elsewhere, as in the double test.
-namespace detail {
-inline constexpr float kLaneDown = 1.0f - 0x1p-20f, kLaneUp = 1.0f + 0x1p-20f, kLaneTiny = 0x1p-125f,
-                       kLaneBig = 0x1p127f;
-// The widening constants four times over (down, up, tiny, big, -big), in
-// bvh.cpp: out of the compiler's sight, they stay memory operands instead
-// of being rebuilt from a scalar at every node.
-alignas(16) extern const float kLaneConstants[5][4];
-}  // namespace detail
 
 inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0, float t1, float tnear[4]) {
 #if defined(__SSE2__)
+  const auto& kConst = detail::kLaneConstants;
+  if (t0 >= 0) {
+    // The common case, shortest in latency (which is the traversal's: the
+    // next node depends on this mask): the widening is in the reciprocals
+    // (the product's relative error stays below 2^-22, so a distance no
+    // later than the exact one times 1 - 2^-20 is still no later), the
+    // reductions are trees, and the absolute 2^-125 (for products that
+    // underflow) goes on the exit and, off the mask's path, on tnear. A
+    // NaN operand of maxps/minps drops the other: conservative.
+    __m128 n[3], f[3];
+    for (int a = 0; a < 3; ++a) {
+      n[a] = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.near_plane(node, a)), _mm_load_ps(r.o_near[a])),
+                        _mm_load_ps(r.inv_down[a]));
+      f[a] = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a])),
+                        _mm_load_ps(r.inv_up[a]));
+    }
+    const __m128 tiny = _mm_load_ps(kConst[2]);
+    const __m128 tn = _mm_max_ps(_mm_max_ps(n[0], n[1]), _mm_max_ps(n[2], _mm_set1_ps(t0)));
+    const __m128 tf = _mm_min_ps(_mm_min_ps(f[0], f[1]), _mm_min_ps(f[2], _mm_set1_ps(t1)));
+    const unsigned mask = static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, _mm_add_ps(tf, tiny))));
+    _mm_storeu_ps(tnear, _mm_min_ps(_mm_sub_ps(tn, tiny), _mm_load_ps(kConst[3])));
+    return mask;
+  }
   __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
   for (int a = 0; a < 3; ++a) {
     const __m128 inv = _mm_load_ps(r.inv[a]);
@@ -187,17 +229,12 @@ inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0
     tf = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a])), inv),
                     tf);
   }
-  const auto& kConst = detail::kLaneConstants;
+  // t0 < 0 (a mesh's parity over the whole line): widened on both sides.
   const __m128 down = _mm_load_ps(kConst[0]), up = _mm_load_ps(kConst[1]), tiny = _mm_load_ps(kConst[2]);
-  if (t0 >= 0) {
-    tn = _mm_min_ps(_mm_sub_ps(_mm_mul_ps(tn, down), tiny), _mm_load_ps(kConst[3]));
-    tf = _mm_add_ps(_mm_mul_ps(tf, up), tiny);
-  } else {
-    tn = _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny),
-                    _mm_load_ps(kConst[3]));
-    tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny),
-                    _mm_load_ps(kConst[4]));
-  }
+  tn = _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny),
+                  _mm_load_ps(kConst[3]));
+  tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny),
+                  _mm_load_ps(kConst[4]));
   _mm_storeu_ps(tnear, tn);
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
@@ -239,33 +276,20 @@ struct WideStackEntry {
 
 /// Of the lanes in `mask` (not empty), returns the nearest and pushes the
 /// others farthest first, so that the next nearest comes off the stack
-/// next. Ties keep the lane order.
+/// next. (All are pushed and the nearest popped again: on this machine
+/// that ran faster than branching on the number of lanes hit, which the
+/// predictor cannot guess.)
 inline WideStackEntry nearest_and_push_rest(const WideNode& node, unsigned mask, const float tnear[4],
                                             WideStackEntry* stack, int& top) {
-  int a = std::countr_zero(mask);
-  mask &= mask - 1;
-  if (mask == 0) return {node.child[a], node.count[a], tnear[a]};
-  int b = std::countr_zero(mask);
-  mask &= mask - 1;
-  if (mask == 0) {
-    if (tnear[b] < tnear[a]) std::swap(a, b);
-    stack[top++] = {node.child[b], node.count[b], tnear[b]};
-    return {node.child[a], node.count[a], tnear[a]};
-  }
-  // Three or four: insertion sort, nearest last.
-  int lanes[4] = {a, b, 0, 0}, n = 2;
-  if (tnear[b] < tnear[a]) std::swap(lanes[0], lanes[1]);
-  // lanes[0..n) nearest first
-  while (mask) {
-    const int lane = std::countr_zero(mask);
-    mask &= mask - 1;
+  int lanes[4] = {}, n = 0;
+  for (int lane = 0; lane < 4; ++lane) {
+    if (!(mask & (1u << lane))) continue;
     int k = n++;
-    for (; k > 0 && tnear[lanes[k - 1]] > tnear[lane]; --k) lanes[k] = lanes[k - 1];
+    for (; k > 0 && tnear[lanes[k - 1]] < tnear[lane]; --k) lanes[k] = lanes[k - 1];
     lanes[k] = lane;
   }
-  for (int k = n - 1; k > 0; --k)
-    stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
-  return {node.child[lanes[0]], node.count[lanes[0]], tnear[lanes[0]]};
+  for (int k = 0; k < n; ++k) stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
+  return stack[--top];
 }
 
 }  // namespace raycast

@@ -7,14 +7,34 @@
 
 namespace raycast {
 
-SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
-  const double scale = std::max({std::fabs(origin.x), std::fabs(origin.y), std::fabs(origin.z)});
-  SpanTolerance tol;
-  tol.base = tol.rel * scale / length(dir);
-  return tol;
+namespace {
+// A root sphere's first span: first_span's sphere case (sphere_span in
+// primitive.cpp) operation for operation, on the compact copy, so the
+// result is the same to the bit (RootUnionBvh tests compare it with the
+// span evaluator's).
+bool root_sphere_span(const CsgTree::RootSphere& s, const Vec3& wo, const Vec3& wd, double t0, double t1,
+                      const SpanTolerance& tol, Span& out) {
+  const Vec3 o = s.local_from_world.point(wo);
+  const Vec3 d = s.local_from_world.direction(wd);
+  const double r = s.radius;
+  const double a = dot(d, d);
+  const double tc = -dot(o, d) / a;
+  const Vec3 nearest = o + tc * d;
+  const double h2 = r * r - dot(nearest, nearest);
+  if (!(h2 > 0)) return false;
+  const double half = std::sqrt(h2 / a);
+  out = {tc - half, tc + half, {s.primitive, 0}, {s.primitive, 0}};
+  if (out.t_in < t0) {
+    out.t_in = t0;
+    out.in = {};
+  }
+  if (out.t_out > t1) {
+    out.t_out = t1;
+    out.out = {};
+  }
+  return out.t_in < out.t_out && SpanList::long_enough(out, tol);
 }
 
-namespace {
 constexpr uint32_t kItemBit = 0x80000000u;  // a bvh_stack_ entry that names a CSG child, not a BVH node
 
 // A parameter past t by at least `gap`, and surely greater than t even when
@@ -164,6 +184,7 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
   tree.bvh_items.clear();
   tree.root_wide.clear();
   tree.root_items.clear();
+  tree.root_spheres.clear();
   tree.root_unbounded.clear();
   std::vector<uint32_t> kids;
   std::vector<Box> boxes;
@@ -190,6 +211,16 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
     if (n == 0) {
       tree.root_wide = collapse_to_wide(bvh);
       for (uint32_t i : bvh.order) tree.root_items.push_back(kids[i]);
+      tree.root_spheres.resize(tree.root_items.size());
+      for (size_t i = 0; i < tree.root_items.size(); ++i) {
+        const CsgNode& child = tree.nodes[tree.root_items[i]];
+        if (child.kind != CsgKind::kPrimitive) continue;
+        const Primitive& prim = tree.primitives[child.primitive];
+        if (prim.type != PrimitiveType::kSphere) continue;
+        tree.root_spheres[i].local_from_world = prim.xf.local_from_world;
+        tree.root_spheres[i].radius = prim.p[0];
+        tree.root_spheres[i].primitive = child.primitive;
+      }
     }
     if (scan) continue;
     node.bvh = static_cast<uint32_t>(tree.bvh.size());
@@ -215,8 +246,9 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
 }
 
 bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                                   const WideRay& wray, const SpanTolerance& tol, Span& hit) {
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, tol, false, hit);
+                                   std::optional<WideRay>& wray, Span& hit, bool any_only,
+                                   uint32_t* occluder) {
+  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder);
   if (tree.nodes.empty()) return false;
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, true, nullptr);
   const SpanList& result = lists_[0];
@@ -282,7 +314,7 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
       if (tnear[lane] > limit) break;  // and so are the rest
       if (test(tree.surface_items[node.child[lane] & ~WideNode::kLeaf])) {
         if (any_only) return true;
-        limit = float_up(hit.t_in);
+        limit = float_above(hit.t_in);
       }
     }
     return nearer;
@@ -298,7 +330,7 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
       for (uint32_t k = first; k < first + e.count; ++k)
         if (test(tree.surface_items[k])) {
           if (any_only) return true;
-          limit = float_up(hit.t_in);
+          limit = float_above(hit.t_in);
         }
     } else {
       const WideNode& node = tree.surface_wide[e.child];
@@ -319,12 +351,10 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   // One set-up of the ray for every traversal below.
   const RaySlabs slabs(ray.origin, ray.dir);
-  const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  // (No solid, no tolerance needed.)
-  const SpanTolerance tol = tree.nodes.empty() ? SpanTolerance{} : tolerance_for_ray(ray.origin, ray.dir);
+  std::optional<WideRay> wray(std::in_place, slabs.o, slabs.d, slabs.inv);
   Span surface;
-  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, wray, false, surface))
-    return solid_first_hit(tree, ray, slabs, wray, tol, hit);
+  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, *wray, false, surface))
+    return solid_first_hit(tree, ray, slabs, wray, hit);
   if (tree.nodes.empty()) {
     hit = surface;
     return true;
@@ -334,21 +364,25 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   // the search goes a little past the surface.
   const double t = surface.t_in;
   RayD before = ray;
-  before.t_max = std::min(ray.t_max, just_past(t, std::max(2 * tol.at(t), 1e-9 * std::fabs(t))));
-  if (solid_first_hit(tree, before, slabs, wray, tol, hit) && hit.t_in <= t) return true;
+  before.t_max =
+      std::min(ray.t_max,
+               just_past(t, std::max(2 * tolerance_for_ray(ray.origin, ray.dir).at(t), 1e-9 * std::fabs(t))));
+  if (solid_first_hit(tree, before, slabs, wray, hit) && hit.t_in <= t) return true;
   hit = surface;
   return true;
 }
 
 bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder) {
   const RaySlabs slabs(ray.origin, ray.dir);
-  const WideRay wray(slabs.o, slabs.d, slabs.inv);
+  // Made only when a traversal needs it: not when the shadow cache answers.
+  std::optional<WideRay> wray;
   Span hit;
-  if (!tree.surfaces.empty() && surface_hit(tree, ray, slabs, wray, true, hit)) return true;
-  if (tree.nodes.empty()) return false;
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, tol, true, hit, occluder);
-  return solid_first_hit(tree, ray, slabs, wray, tol, hit);
+  // The solid first, for its shadow cache; then the surfaces (either order
+  // gives the same answer).
+  if (!tree.nodes.empty() && solid_first_hit(tree, ray, slabs, wray, hit, true, occluder)) return true;
+  if (tree.surfaces.empty()) return false;
+  if (!wray) wray.emplace(slabs.o, slabs.d, slabs.inv);
+  return surface_hit(tree, ray, slabs, *wray, true, hit);
 }
 
 bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
@@ -368,10 +402,11 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
 }
 
 bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                                  const WideRay& wray, const SpanTolerance& tol, bool any_only, Span& hit,
+                                  std::optional<WideRay>& wray, bool any_only, Span& hit,
                                   uint32_t* occluder) {
   double t0 = ray.t_min, t1 = ray.t_max;
   if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;
+  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   // The union's first entry is its children's earliest; a tie goes as the
   // span merge has it (union_tie). A child is searched up to
   // a little past the best entry so that a tie is seen at all (a span
@@ -383,14 +418,20 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
   const double window = std::isfinite(t1 - t0) ? 1e-9 * (t1 - t0) : 0;
   double limit = t1;                // how far a child is searched
   float limit_f = float_up(limit);  // and no nearer, for the float box tests
-  auto consider = [&](uint32_t child) {
+  // Root item `item` (an index into root_items), or any child when item
+  // is kNoChild.
+  auto consider = [&](uint32_t child, uint32_t item = kNoChild) {
     Span s;
-    if (!child_first_span(tree, child, ray, t0, limit, tol, s)) return;
+    if (item != kNoChild && tree.root_spheres[item].primitive != CsgTree::RootSphere::kNotSphere) {
+      if (!root_sphere_span(tree.root_spheres[item], ray.origin, ray.dir, t0, limit, tol, s)) return;
+    } else if (!child_first_span(tree, child, ray, t0, limit, tol, s)) {
+      return;
+    }
     if (!found || s.t_in < hit.t_in || (s.t_in == hit.t_in && union_tie(s.in, hit.in) == s.in)) {
       hit = s;
       found = true;
       limit = std::min(t1, just_past(hit.t_in, std::max(2 * tol.at(hit.t_in), window)));
-      limit_f = float_up(limit);
+      limit_f = float_above(limit);
     }
   };
   if (occluder && *occluder != kNoOccluder) {
@@ -408,6 +449,7 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
   }
   // Nearest first from a fixed stack; an entry is a node, or a leaf's run of
   // items (first | kLeaf, count), with the distance at which its box starts.
+  if (!wray) wray.emplace(slabs.o, slabs.d, slabs.inv);
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
   const float t0f = float_down(t0);
@@ -416,14 +458,14 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
-        consider(tree.root_items[i]);
+        consider(tree.root_items[i], i);
         if (stop(tree.root_items[i])) return true;
       }
     } else {
       // The nearest lane hit is visited next without going through the stack.
       const WideNode& node = tree.root_wide[e.child];
       float tnear[4];
-      const unsigned mask = intersect_lanes(node, wray, t0f, limit_f, tnear);
+      const unsigned mask = intersect_lanes(node, *wray, t0f, limit_f, tnear);
       if (mask != 0) {
         e = nearest_and_push_rest(node, mask, tnear, stack, top);
         continue;

@@ -3,7 +3,10 @@
 // stacks").
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "accel/bvh.hpp"
@@ -40,6 +43,16 @@ struct CsgTree {
   // children (half-spaces) are tested on every ray.
   std::vector<WideNode> root_wide;
   std::vector<uint32_t> root_items;
+  // Beside root_items: the children that are bare spheres (an SPD
+  // sphereflake has thousands) in two cache lines each, in leaf order, for
+  // the first-hit traversal; primitive == kNotSphere for the others.
+  struct alignas(64) RootSphere {
+    static constexpr uint32_t kNotSphere = 0xffffffffu;
+    Mat4 local_from_world;
+    double radius = 0;
+    uint32_t primitive = kNotSphere;
+  };
+  std::vector<RootSphere> root_spheres;
   std::vector<uint32_t> root_unbounded;
   // Open meshes (an NFF scene's polygons, a terrain): surfaces with no
   // inside, outside the CSG tree. first_hit and any_hit see them; spans do not.
@@ -64,7 +77,12 @@ void build_surface_bvh(CsgTree& tree);
 
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
 /// origin's magnitude, in units of t.
-SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir);
+inline SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
+  const double scale = std::max({std::fabs(origin.x), std::fabs(origin.y), std::fabs(origin.z)});
+  SpanTolerance tol;
+  tol.base = tol.rel * scale / length(dir);
+  return tol;
+}
 
 /// Per-thread working memory for evaluating rays: the explicit stacks of
 /// frames and span lists. Reused across rays so that, once warm, evaluation
@@ -112,11 +130,14 @@ class CsgEvaluator {
   // any_only: whether there is one at all (then hit is not filled in).
   static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
                           bool any_only, Span& hit);
-  bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
-                       const SpanTolerance& tol, Span& hit);
+  // The solid's first hit (any_only: whether there is one); `wray` is made
+  // when a traversal needs it.
+  bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                       std::optional<WideRay>& wray, Span& hit, bool any_only = false,
+                       uint32_t* occluder = nullptr);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.
-  bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
-                      const SpanTolerance& tol, bool any_only, Span& hit, uint32_t* occluder = nullptr);
+  bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                      std::optional<WideRay>& wray, bool any_only, Span& hit, uint32_t* occluder = nullptr);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;

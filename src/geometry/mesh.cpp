@@ -107,7 +107,7 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
           if constexpr (kAny) return true;
           t = ti;
           t1 = ti;
-          t1f = float_up(ti);
+          t1f = float_above(ti);
           triangle = i;
           found = true;
         }

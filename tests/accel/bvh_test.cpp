@@ -371,6 +371,65 @@ TEST(RootUnionBvh, SameFirstHitAsScanningEveryChild) {
   }
 }
 
+// A sphereflake-like union of bare spheres (the root traversal tests them
+// from a compact copy of their transforms): the same first hits, to the
+// bit, as testing each through first_span (the copy cleared), from near
+// and far eyes, under translations, rotations and non-uniform scales, with
+// touching spheres for ties; and, from near eyes, as the span evaluator
+// scanning every child. (From far eyes two spheres entered within the
+// tolerance of each other can differ there: the scan's dynamic bounding
+// cuts the later child's span at the earlier one's entry, where the root
+// traversal searches a little further. That is older than the copy.)
+TEST(RootUnionBvh, BareSpheresSameAsScanning) {
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string text;
+  for (int i = 0; i < 300; ++i) {
+    const double r = 0.2 + 0.2 * std::fabs(u(rng));
+    if (i % 3 == 0)
+      text += fmt::format("translate([{}, {}, {}]) sphere({});\n", 4 * u(rng), 4 * u(rng), 4 * u(rng), r);
+    else if (i % 3 == 1)
+      text += fmt::format("translate([{}, {}, {}]) rotate([{}, {}, 0]) scale([1, {}, {}]) sphere({});\n",
+                          4 * u(rng), 4 * u(rng), 4 * u(rng), 90 * u(rng), 90 * u(rng), 1.5 + u(rng),
+                          1.2 + 0.5 * u(rng), r);
+    else  // touching its predecessor's twin: ties
+      text += fmt::format("translate([{}, 0, 5]) sphere(0.5); translate([{}, 0, 5]) sphere(0.5);\n", i * 0.01,
+                          i * 0.01 + 1);
+  }
+  const auto with = build_scene(text, "balls.csg", BuildOptions{true});
+  const auto plain = build_scene(text, "balls.csg", BuildOptions{true});
+  const auto without = build_scene(text, "balls.csg", BuildOptions{false});
+  ASSERT_FALSE(with->tree.root_wide.empty());
+  int spheres = 0;
+  for (CsgTree::RootSphere& s : plain->tree.root_spheres) {
+    spheres += s.primitive != CsgTree::RootSphere::kNotSphere;
+    s.primitive = CsgTree::RootSphere::kNotSphere;
+  }
+  EXPECT_EQ(spheres, 400);
+  CsgEvaluator eval;
+  int hits = 0;
+  for (int r = 0; r < 6000; ++r) {
+    const bool far = r % 4 == 0;
+    const Vec3 o = Vec3{u(rng), u(rng), u(rng)} * (far ? 1e4 : 8);
+    const RayD ray{o, Vec3{4 * u(rng), 4 * u(rng), 4 * u(rng)} - o, 0, r % 3 == 0 ? 0.9 : kInf};
+    Span a, b, c;
+    const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(plain->tree, ray, b);
+    ASSERT_EQ(fa, fb) << "ray " << r;
+    EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
+    if (!far) {
+      EXPECT_EQ(eval.first_hit(without->tree, ray, c), fa) << "ray " << r;
+    }
+    if (!fa) continue;
+    ++hits;
+    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r << fmt::format(": {:.17g} vs {:.17g}", a.t_in, b.t_in);
+    EXPECT_EQ(a.in, b.in) << "ray " << r;
+    if (far) continue;
+    EXPECT_EQ(a.t_in, c.t_in) << "ray " << r << fmt::format(": {:.17g} vs {:.17g}", a.t_in, c.t_in);
+    EXPECT_EQ(a.in, c.in) << "ray " << r;
+  }
+  EXPECT_GT(hits, 1000);
+}
+
 // A mesh's closest crossing is the least of all its crossings.
 TEST(MeshBvh, ClosestCrossingIsTheNearestOfAll) {
   std::mt19937 rng(10);
