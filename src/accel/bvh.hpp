@@ -116,7 +116,8 @@ alignas(16) extern const float kLaneConstants[5][4];
 
 /// A ray prepared for the float lane test. Per axis: where in a node its
 /// near and far planes are (the far plane is `lo` when the direction is
-/// negative), the reciprocal direction in float, and the origin rounded to
+/// negative), the reciprocal direction in float, widened both ways by a
+/// relative 2^-20 (see intersect_lanes), and the origin rounded to
 /// float twice, towards the side that makes the near plane's distance come
 /// out no larger and the far plane's no smaller than with the exact origin;
 /// each value four times, as the lane test loads them. A ray whose numbers
@@ -127,9 +128,8 @@ alignas(16) extern const float kLaneConstants[5][4];
 struct WideRay {
   alignas(16) float o_near[3][4];
   alignas(16) float o_far[3][4];
-  alignas(16) float inv[3][4];
-  // The reciprocals times 1 - 2^-20 and 1 + 2^-20: the entry and exit of a
-  // test with t0 >= 0, widened in the same multiplication.
+  // The reciprocals times 1 - 2^-20 and 1 + 2^-20: a distance widened in
+  // the multiplication that computes it.
   alignas(16) float inv_down[3][4];
   alignas(16) float inv_up[3][4];
   uint32_t near_offset[3], far_offset[3];  // byte offsets of the planes in a WideNode
@@ -157,7 +157,6 @@ struct WideRay {
     in_range = ok;
     for (int a = 0; a < 3; ++a) {
       const float i = ok ? static_cast<float>(reciprocal[a]) : std::numeric_limits<float>::quiet_NaN();
-      fill(inv[a], i);
       fill(inv_down[a], i * detail::kLaneDown);
       fill(inv_up[a], i * detail::kLaneUp);
     }
@@ -221,25 +220,23 @@ inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0
     _mm_storeu_ps(tnear, _mm_min_ps(_mm_sub_ps(tn, tiny), _mm_load_ps(kConst[3])));
     return mask;
   }
+  // t0 < 0 (a mesh's parity over the whole line): either reciprocal may
+  // give the nearer entry and the farther exit, by the distance's sign.
   __m128 tn = _mm_set1_ps(t0), tf = _mm_set1_ps(t1);
   for (int a = 0; a < 3; ++a) {
-    const __m128 inv = _mm_load_ps(r.inv[a]);
-    tn = _mm_max_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.near_plane(node, a)), _mm_load_ps(r.o_near[a])), inv),
-                    tn);
-    tf = _mm_min_ps(_mm_mul_ps(_mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a])), inv),
-                    tf);
+    const __m128 down = _mm_load_ps(r.inv_down[a]), up = _mm_load_ps(r.inv_up[a]);
+    const __m128 n = _mm_sub_ps(_mm_load_ps(r.near_plane(node, a)), _mm_load_ps(r.o_near[a]));
+    const __m128 f = _mm_sub_ps(_mm_load_ps(r.far_plane(node, a)), _mm_load_ps(r.o_far[a]));
+    tn = _mm_max_ps(_mm_min_ps(_mm_mul_ps(n, down), _mm_mul_ps(n, up)), tn);
+    tf = _mm_min_ps(_mm_max_ps(_mm_mul_ps(f, down), _mm_mul_ps(f, up)), tf);
   }
-  // t0 < 0 (a mesh's parity over the whole line): widened on both sides.
-  const __m128 down = _mm_load_ps(kConst[0]), up = _mm_load_ps(kConst[1]), tiny = _mm_load_ps(kConst[2]);
-  tn = _mm_min_ps(_mm_sub_ps(_mm_min_ps(_mm_mul_ps(tn, down), _mm_mul_ps(tn, up)), tiny),
-                  _mm_load_ps(kConst[3]));
-  tf = _mm_max_ps(_mm_add_ps(_mm_max_ps(_mm_mul_ps(tf, down), _mm_mul_ps(tf, up)), tiny),
-                  _mm_load_ps(kConst[4]));
+  const __m128 tiny = _mm_load_ps(kConst[2]);
+  tn = _mm_min_ps(_mm_sub_ps(tn, tiny), _mm_load_ps(kConst[3]));
+  tf = _mm_max_ps(_mm_add_ps(tf, tiny), _mm_load_ps(kConst[4]));
   _mm_storeu_ps(tnear, tn);
   return static_cast<unsigned>(_mm_movemask_ps(_mm_cmple_ps(tn, tf)));
 #else
-  constexpr float kDown = detail::kLaneDown, kUp = detail::kLaneUp, kTiny = detail::kLaneTiny,
-                  kBig = detail::kLaneBig;
+  constexpr float kTiny = detail::kLaneTiny, kBig = detail::kLaneBig;
   float tn[4], tf[4];
   for (int i = 0; i < 4; ++i) {
     tn[i] = t0;
@@ -249,16 +246,18 @@ inline unsigned intersect_lanes(const WideNode& node, const WideRay& r, float t0
     const float* near_plane = r.near_plane(node, a);
     const float* far_plane = r.far_plane(node, a);
     for (int i = 0; i < 4; ++i) {
-      const float n = (near_plane[i] - r.o_near[a][i]) * r.inv[a][i];
-      const float f = (far_plane[i] - r.o_far[a][i]) * r.inv[a][i];
-      tn[i] = n > tn[i] ? n : tn[i];  // a NaN leaves the bound as it was
-      tf[i] = f < tf[i] ? f : tf[i];
+      const float n = near_plane[i] - r.o_near[a][i], f = far_plane[i] - r.o_far[a][i];
+      const float n0 = n * r.inv_down[a][i], n1 = n * r.inv_up[a][i];
+      const float f0 = f * r.inv_down[a][i], f1 = f * r.inv_up[a][i];
+      const float lo = n1 < n0 ? n1 : n0, hi = f1 > f0 ? f1 : f0;  // NaN: both NaN
+      tn[i] = lo > tn[i] ? lo : tn[i];                             // a NaN leaves the bound as it was
+      tf[i] = hi < tf[i] ? hi : tf[i];
     }
   }
   unsigned mask = 0;
   for (int i = 0; i < 4; ++i) {
-    const float n = std::min(std::min(tn[i] * kDown, tn[i] * kUp) - kTiny, kBig);
-    const float f = std::max(std::max(tf[i] * kDown, tf[i] * kUp) + kTiny, -kBig);
+    const float n = std::min(tn[i] - kTiny, kBig);
+    const float f = std::max(tf[i] + kTiny, -kBig);
     tnear[i] = n;
     mask |= static_cast<unsigned>(n <= f) << i;
   }

@@ -246,9 +246,9 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
 }
 
 bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                                   std::optional<WideRay>& wray, Span& hit, bool any_only,
-                                   uint32_t* occluder) {
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder);
+                                   std::optional<WideRay>& wray, Span& hit, bool any_only, uint32_t* occluder,
+                                   const SpanTolerance* tol) {
+  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol);
   if (tree.nodes.empty()) return false;
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, true, nullptr);
   const SpanList& result = lists_[0];
@@ -272,7 +272,7 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     double t;
     uint32_t triangle;
     if (!tree.surface_in_world.empty() && tree.surface_in_world[id]) {
-      if (!world_ray) world_ray.emplace(ray.origin, ray.dir);
+      if (!world_ray) world_ray.emplace(ray.origin, ray.dir, slabs.inv);
       if (any_only) return mesh.any_crossing(*world_ray, wray, ray.t_min, t_end);
       if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return false;
     } else {
@@ -363,11 +363,10 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   // solid then only matters up to it. A solid's face at the same t wins, so
   // the search goes a little past the surface.
   const double t = surface.t_in;
+  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   RayD before = ray;
-  before.t_max =
-      std::min(ray.t_max,
-               just_past(t, std::max(2 * tolerance_for_ray(ray.origin, ray.dir).at(t), 1e-9 * std::fabs(t))));
-  if (solid_first_hit(tree, before, slabs, wray, hit) && hit.t_in <= t) return true;
+  before.t_max = std::min(ray.t_max, just_past(t, std::max(2 * tol.at(t), 1e-9 * std::fabs(t))));
+  if (solid_first_hit(tree, before, slabs, wray, hit, false, nullptr, &tol) && hit.t_in <= t) return true;
   hit = surface;
   return true;
 }
@@ -402,11 +401,11 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
 }
 
 bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                                  std::optional<WideRay>& wray, bool any_only, Span& hit,
-                                  uint32_t* occluder) {
+                                  std::optional<WideRay>& wray, bool any_only, Span& hit, uint32_t* occluder,
+                                  const SpanTolerance* known_tol) {
   double t0 = ray.t_min, t1 = ray.t_max;
   if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
+  const SpanTolerance tol = known_tol ? *known_tol : tolerance_for_ray(ray.origin, ray.dir);
   // The union's first entry is its children's earliest; a tie goes as the
   // span merge has it (union_tie). A child is searched up to
   // a little past the best entry so that a tie is seen at all (a span

@@ -132,12 +132,14 @@ class CsgEvaluator {
                           bool any_only, Span& hit);
   // The solid's first hit (any_only: whether there is one); `wray` is made
   // when a traversal needs it.
+  // `tol`, when not null, is tolerance_for_ray of this ray, already known.
   bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
                        std::optional<WideRay>& wray, Span& hit, bool any_only = false,
-                       uint32_t* occluder = nullptr);
+                       uint32_t* occluder = nullptr, const SpanTolerance* tol = nullptr);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.
   bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                      std::optional<WideRay>& wray, bool any_only, Span& hit, uint32_t* occluder = nullptr);
+                      std::optional<WideRay>& wray, bool any_only, Span& hit, uint32_t* occluder,
+                      const SpanTolerance* tol);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;

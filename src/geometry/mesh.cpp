@@ -33,10 +33,7 @@ Mesh::Mesh(std::vector<Vec3> vertices, std::vector<std::array<uint32_t, 3>> tria
   build_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-Vec3 Mesh::triangle_normal(uint32_t triangle) const {
-  const auto& t = triangles_[triangle];
-  return normalize(cross(vertices_[t[1]] - vertices_[t[0]], vertices_[t[2]] - vertices_[t[0]]));
-}
+Vec3 Mesh::triangle_normal(uint32_t triangle) const { return normals_[triangle]; }
 
 void Mesh::build() {
   // A binned-SAH tree collapsed to 4-wide nodes; triangles are reordered so
@@ -59,6 +56,12 @@ void Mesh::build() {
   }
   triangles_ = std::move(tris);
   face_of_ = std::move(faces);
+  // Unit normals, once (every hit that is shaded asks for one).
+  normals_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& t = triangles_[i];
+    normals_[i] = normalize(cross(vertices_[t[1]] - vertices_[t[0]], vertices_[t[2]] - vertices_[t[0]]));
+  }
   corners_.resize(n);
   for (size_t i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) {
@@ -131,7 +134,11 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
 
 namespace detail {
 
-WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : o(origin) {
+WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : WatertightRay(origin, d, Vec3{}) {
+  sz = 1.0 / d[kz];
+}
+
+WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d, const Vec3& reciprocal) : o(origin) {
   // The largest direction component becomes z; keep the winding by swapping
   // x and y when d[kz] < 0.
   const double ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
@@ -141,7 +148,7 @@ WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : o(origin) {
   if (d[kz] < 0) std::swap(kx, ky);
   sx = d[kx] / d[kz];
   sy = d[ky] / d[kz];
-  sz = 1.0 / d[kz];
+  sz = reciprocal[kz];  // 1.0 / d[kz]
   ox = o[kx];
   oy = o[ky];
   oz = o[kz];

@@ -68,6 +68,7 @@ class Mesh {
     double v[3][3];  // corner, then x y z
   };
   std::vector<Corners> corners_;
+  std::vector<Vec3> normals_;  // triangle_normal, in leaf order
   Box bounds_;
   size_t boundary_edges_ = 0;
   double build_ms_ = 0;
@@ -87,6 +88,8 @@ struct WatertightRay {
   Vec3 o;
   double ox, oy, oz;  // o[kx], o[ky], o[kz]
   explicit WatertightRay(const Vec3& origin, const Vec3& d);
+  /// With 1 / d at hand (the same divisions, so the same numbers).
+  WatertightRay(const Vec3& origin, const Vec3& d, const Vec3& reciprocal);
   bool intersect(const Vec3& a, const Vec3& b, const Vec3& c, double& t) const;
   /// The same test with the corners as x, y, z arrays (bit for bit the same
   /// operations).
