@@ -144,6 +144,27 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
     if (!finished && node.bvh != CsgNode::kNoBvh) {
       next = next_bvh_child(tree, slabs, f);
       finished = next == kNoChild;
+    } else if (!finished && pass_over_missed_) {
+      // A child whose box the range misses (or an empty one) would give an
+      // empty list, so it is passed over here instead of in a frame of its
+      // own: A ∪ ∅ and A − ∅ are A (combine would append A's spans again,
+      // unchanged: they already obey the tolerance), and A ∩ ∅ or an empty
+      // first operand of a difference ends the node empty. (A drilled
+      // plate's ray misses most of its holes' boxes.)
+      while (next < node.end) {
+        const CsgNode& c = tree.nodes[next];
+        double c0 = f.t0, c1 = f.t1;
+        if (c.kind != CsgKind::kEmpty && clip_to_box(c.box, slabs, c0, c1)) break;
+        if (node.kind == CsgKind::kIntersection ||
+            (node.kind == CsgKind::kDifference && f.children_done == 0)) {
+          lists_[f.slot].clear();
+          next = node.end;
+          break;
+        }
+        next = c.end;
+      }
+      f.next_child = next;
+      finished = next >= node.end;
     }
     if (finished) {
       frames_.pop_back();

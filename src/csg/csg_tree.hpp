@@ -89,6 +89,11 @@ inline SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
 /// allocates nothing.
 class CsgEvaluator {
  public:
+  /// Whether children whose box the range misses are passed over without a
+  /// frame of their own (the default; off only for tests that check that it
+  /// changes nothing).
+  void set_pass_over_missed_children(bool on) { pass_over_missed_ = on; }
+
   /// Every span of the ray inside the solid, t within [ray.t_min, ray.t_max].
   void all_spans(const CsgTree& tree, const RayD& ray, SpanList& out);
   /// The same with only the primitives p where enabled[p] != 0 (the others
@@ -145,6 +150,7 @@ class CsgEvaluator {
   static constexpr uint32_t kNoChild = 0xffffffffu;
   uint32_t next_bvh_child(const CsgTree& tree, const RaySlabs& slabs, Frame& f);
 
+  bool pass_over_missed_ = true;
   std::vector<Frame> frames_;
   std::vector<SpanList> lists_;
   SpanList scratch_;                 // one primitive's spans in root_union_hit

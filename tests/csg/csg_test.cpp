@@ -232,6 +232,61 @@ TEST(Csg, RandomTreesAgreeWithPointSampling) {
   EXPECT_GT(inside_samples, 5000);
 }
 
+// Children whose box the ray's range misses are passed over without a frame
+// of their own: the spans and first hits must be the very same as when each
+// is visited and folded in empty, on random trees and on drilled blocks
+// whose holes share the block's faces and each other's (ties).
+TEST(Csg, PassingOverMissedChildrenChangesNothing) {
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<std::string> scenes;
+  for (int i = 0; i < 40; ++i) scenes.push_back(random_tree(rng, 3));
+  for (int i = 0; i < 6; ++i) {
+    std::string holes;
+    for (int k = 0; k < 12; ++k) {
+      const double x = std::uniform_int_distribution<int>(0, 7)(rng) * 0.5, y = 0.5 * (k % 8);
+      // Through the whole block (caps on its faces), some twice.
+      holes += fmt::format("translate([{}, {}, 0]) cylinder(h = 1, r = 0.2);\n", x, y);
+      if (k % 4 == 0) holes += fmt::format("translate([{}, {}, 0]) cylinder(h = 1, r = 0.2);\n", x, y);
+    }
+    scenes.push_back(fmt::format("difference() {{ cube([4, 4, 1]);\n{}}}\n", holes) +
+                     "intersection() { translate([5, 0, 0]) cube(2); translate([5.5, 0, 0]) sphere(1.5); }");
+  }
+  CsgEvaluator visit, pass;
+  visit.set_pass_over_missed_children(false);
+  int compared = 0;
+  for (const std::string& text : scenes) {
+    const Scene scene = Scene::from_string(text);
+    const CsgTree& tree = scene.impl().tree;
+    if (tree.nodes.empty()) continue;
+    for (int r = 0; r < 300; ++r) {
+      const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
+      // Some along the grid of holes, lying in faces.
+      const Vec3 d = r % 5 == 0 ? Vec3{0, 0, 1} : Vec3{u(rng), u(rng), u(rng)} * 1.5 - o;
+      const RayD ray{r % 5 == 0 ? Vec3{0.5 * (r % 9), 0.5 * (r % 7), -2} : o, d, 0, r % 3 == 0 ? 4 : kInf};
+      SpanList a, b;
+      visit.all_spans(tree, ray, a);
+      pass.all_spans(tree, ray, b);
+      ASSERT_EQ(a.size(), b.size()) << text;
+      for (size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].t_in, b[k].t_in);
+        EXPECT_EQ(a[k].t_out, b[k].t_out);
+        EXPECT_EQ(a[k].in, b[k].in);
+        EXPECT_EQ(a[k].out, b[k].out);
+      }
+      Span fa, fb;
+      const bool ha = visit.first_hit(tree, ray, fa), hb = pass.first_hit(tree, ray, fb);
+      ASSERT_EQ(ha, hb);
+      if (ha) {
+        EXPECT_EQ(fa.t_in, fb.t_in);
+        EXPECT_EQ(fa.in, fb.in);
+      }
+      compared += !a.empty();
+    }
+  }
+  EXPECT_GT(compared, 2000);
+}
+
 }  // namespace
 }  // namespace raycast
 
