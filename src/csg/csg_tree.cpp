@@ -73,8 +73,13 @@ uint32_t CsgEvaluator::next_bvh_child(const CsgTree& tree, const RaySlabs& slabs
 
 void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, double t_from, double t_to,
                             bool first_only, const std::vector<uint8_t>* enabled) {
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
-  const RaySlabs slabs(ray.origin, ray.dir);
+  evaluate(tree, root, ray, RaySlabs(ray.origin, ray.dir), tolerance_for_ray(ray.origin, ray.dir), t_from,
+           t_to, first_only, enabled);
+}
+
+void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, const RaySlabs& slabs,
+                            const SpanTolerance& tol, double t_from, double t_to, bool first_only,
+                            const std::vector<uint8_t>* enabled) {
   frames_.clear();
   // A frame at depth k owns list k; k + 1 receives its child's result and
   // k + 2 is scratch, so depth + 2 lists are enough for the whole tree.
@@ -405,11 +410,12 @@ bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occlu
   return surface_hit(tree, ray, slabs, *wray, true, hit);
 }
 
-bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
-                                    const SpanTolerance& tol, Span& out) {
+bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray,
+                                    const RaySlabs& slabs, double t0, double t1, const SpanTolerance& tol,
+                                    Span& out) {
   const CsgNode& n = tree.nodes[node];
   if (n.kind != CsgKind::kPrimitive) {
-    evaluate(tree, node, ray, t0, t1, true, nullptr);
+    evaluate(tree, node, ray, slabs, tol, t0, t1, true, nullptr);
     if (lists_[0].empty()) return false;
     out = lists_[0].front();
     return true;
@@ -444,7 +450,7 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
     Span s;
     if (item != kNoChild && tree.root_spheres[item].primitive != CsgTree::RootSphere::kNotSphere) {
       if (!root_sphere_span(tree.root_spheres[item], ray.origin, ray.dir, t0, limit, tol, s)) return;
-    } else if (!child_first_span(tree, child, ray, t0, limit, tol, s)) {
+    } else if (!child_first_span(tree, child, ray, slabs, t0, limit, tol, s)) {
       return;
     }
     if (!found || s.t_in < hit.t_in || (s.t_in == hit.t_in && union_tie(s.in, hit.in) == s.in)) {

@@ -127,10 +127,14 @@ class CsgEvaluator {
   // The subtree at `root` over [t0, t1] into lists_[0].
   void evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, double t0, double t1, bool first_only,
                 const std::vector<uint8_t>* enabled);
+  // The same with the ray's slabs and tolerance already at hand.
+  void evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, const RaySlabs& slabs,
+                const SpanTolerance& tol, double t0, double t1, bool first_only,
+                const std::vector<uint8_t>* enabled);
   // The first span of the CSG node (a child of the root union) within
   // [t0, t1]; false when there is none.
-  bool child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
-                        const SpanTolerance& tol, Span& out);
+  bool child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, const RaySlabs& slabs, double t0,
+                        double t1, const SpanTolerance& tol, Span& out);
   // The nearest crossing of any surface (CsgTree::surfaces).
   // any_only: whether there is one at all (then hit is not filled in).
   static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
