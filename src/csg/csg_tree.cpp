@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <limits>
-#include <optional>
+#include <new>
 
 namespace raycast {
 
@@ -272,7 +272,7 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
 }
 
 bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                                   std::optional<WideRay>& wray, Span& hit, bool any_only, uint32_t* occluder,
+                                   LazyWideRay& wray, Span& hit, bool any_only, uint32_t* occluder,
                                    const SpanTolerance* tol) {
   if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol);
   if (tree.nodes.empty()) return false;
@@ -288,7 +288,13 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
   bool nearer = false;
   // The watertight test's set-up for meshes in the world frame, made at
   // the first one.
-  std::optional<detail::WatertightRay> world_ray;
+  // (A union, not std::optional: GCC zero-fills an optional's 96 bytes.)
+  union LazyRay {
+    char none;
+    detail::WatertightRay ray;
+    LazyRay() : none(0) {}
+  } world;
+  const detail::WatertightRay* world_ray = nullptr;
   // Whether surface `id` is crossed before the nearest so far (any_only:
   // at all); true only then.
   auto test = [&](uint32_t id) {
@@ -298,7 +304,7 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     double t;
     uint32_t triangle;
     if (!tree.surface_in_world.empty() && tree.surface_in_world[id]) {
-      if (!world_ray) world_ray.emplace(ray.origin, ray.dir, slabs.inv);
+      if (!world_ray) world_ray = new (&world.ray) detail::WatertightRay(ray.origin, ray.dir, slabs.inv);
       if (any_only) return mesh.any_crossing(*world_ray, wray, ray.t_min, t_end);
       if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return false;
     } else {
@@ -377,7 +383,8 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   // One set-up of the ray for every traversal below.
   const RaySlabs slabs(ray.origin, ray.dir);
-  std::optional<WideRay> wray(std::in_place, slabs.o, slabs.d, slabs.inv);
+  LazyWideRay wray;
+  wray.emplace(slabs.o, slabs.d, slabs.inv);
   Span surface;
   if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, *wray, false, surface))
     return solid_first_hit(tree, ray, slabs, wray, hit);
@@ -400,7 +407,7 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
 bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder) {
   const RaySlabs slabs(ray.origin, ray.dir);
   // Made only when a traversal needs it: not when the shadow cache answers.
-  std::optional<WideRay> wray;
+  LazyWideRay wray;
   Span hit;
   // The solid first, for its shadow cache; then the surfaces (either order
   // gives the same answer).
@@ -428,7 +435,7 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
 }
 
 bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                                  std::optional<WideRay>& wray, bool any_only, Span& hit, uint32_t* occluder,
+                                  LazyWideRay& wray, bool any_only, Span& hit, uint32_t* occluder,
                                   const SpanTolerance* known_tol) {
   double t0 = ray.t_min, t1 = ray.t_max;
   if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <optional>
+#include <new>
 #include <vector>
 
 #include "accel/bvh.hpp"
@@ -87,6 +87,27 @@ inline SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
 /// Per-thread working memory for evaluating rays: the explicit stacks of
 /// frames and span lists. Reused across rays so that, once warm, evaluation
 /// allocates nothing.
+/// A WideRay made on first use, like std::optional<WideRay> but without
+/// the zero fill of its 200 bytes that GCC gives an optional on every ray.
+class LazyWideRay {
+ public:
+  LazyWideRay() : none_(0) {}
+  explicit operator bool() const { return made_; }
+  const WideRay& operator*() const { return ray_; }
+  const WideRay* operator->() const { return &ray_; }
+  void emplace(const Vec3& origin, const Vec3& dir, const Vec3& reciprocal) {
+    new (&ray_) WideRay(origin, dir, reciprocal);
+    made_ = true;
+  }
+
+ private:
+  union {
+    char none_;
+    WideRay ray_;  // trivially destructible
+  };
+  bool made_ = false;
+};
+
 class CsgEvaluator {
  public:
   /// Whether children whose box the range misses are passed over without a
@@ -142,13 +163,12 @@ class CsgEvaluator {
   // The solid's first hit (any_only: whether there is one); `wray` is made
   // when a traversal needs it.
   // `tol`, when not null, is tolerance_for_ray of this ray, already known.
-  bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                       std::optional<WideRay>& wray, Span& hit, bool any_only = false,
-                       uint32_t* occluder = nullptr, const SpanTolerance* tol = nullptr);
+  bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
+                       Span& hit, bool any_only = false, uint32_t* occluder = nullptr,
+                       const SpanTolerance* tol = nullptr);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.
-  bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                      std::optional<WideRay>& wray, bool any_only, Span& hit, uint32_t* occluder,
-                      const SpanTolerance* tol);
+  bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
+                      bool any_only, Span& hit, uint32_t* occluder, const SpanTolerance* tol);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;
