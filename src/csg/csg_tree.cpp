@@ -1,18 +1,40 @@
 #include "csg/csg_tree.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <limits>
+#include <new>
 
 namespace raycast {
 
-SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
-  const double scale = std::max({std::fabs(origin.x), std::fabs(origin.y), std::fabs(origin.z)});
-  SpanTolerance tol;
-  tol.base = tol.rel * scale / length(dir);
-  return tol;
+namespace {
+// A root sphere's first span: first_span's sphere case (sphere_span in
+// primitive.cpp) operation for operation, on the compact copy, so the
+// result is the same to the bit (RootUnionBvh tests compare it with the
+// span evaluator's).
+bool root_sphere_span(const CsgTree::RootSphere& s, const Vec3& wo, const Vec3& wd, double t0, double t1,
+                      const SpanTolerance& tol, Span& out) {
+  const Vec3 o = s.local_from_world.point(wo);
+  const Vec3 d = s.local_from_world.direction(wd);
+  const double r = s.radius;
+  const double a = dot(d, d);
+  const double tc = -dot(o, d) / a;
+  const Vec3 nearest = o + tc * d;
+  const double h2 = r * r - dot(nearest, nearest);
+  if (!(h2 > 0)) return false;
+  const double half = std::sqrt(h2 / a);
+  out = {tc - half, tc + half, {s.primitive, 0}, {s.primitive, 0}};
+  if (out.t_in < t0) {
+    out.t_in = t0;
+    out.in = {};
+  }
+  if (out.t_out > t1) {
+    out.t_out = t1;
+    out.out = {};
+  }
+  return out.t_in < out.t_out && SpanList::long_enough(out, tol);
 }
 
-namespace {
 constexpr uint32_t kItemBit = 0x80000000u;  // a bvh_stack_ entry that names a CSG child, not a BVH node
 
 // A parameter past t by at least `gap`, and surely greater than t even when
@@ -51,8 +73,13 @@ uint32_t CsgEvaluator::next_bvh_child(const CsgTree& tree, const RaySlabs& slabs
 
 void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, double t_from, double t_to,
                             bool first_only, const std::vector<uint8_t>* enabled) {
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
-  const RaySlabs slabs(ray.origin, ray.dir);
+  evaluate(tree, root, ray, RaySlabs(ray.origin, ray.dir), tolerance_for_ray(ray.origin, ray.dir), t_from,
+           t_to, first_only, enabled);
+}
+
+void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, const RaySlabs& slabs,
+                            const SpanTolerance& tol, double t_from, double t_to, bool first_only,
+                            const std::vector<uint8_t>* enabled) {
   frames_.clear();
   // A frame at depth k owns list k; k + 1 receives its child's result and
   // k + 2 is scratch, so depth + 2 lists are enough for the whole tree.
@@ -122,6 +149,27 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
     if (!finished && node.bvh != CsgNode::kNoBvh) {
       next = next_bvh_child(tree, slabs, f);
       finished = next == kNoChild;
+    } else if (!finished && pass_over_missed_) {
+      // A child whose box the range misses (or an empty one) would give an
+      // empty list, so it is passed over here instead of in a frame of its
+      // own: A ∪ ∅ and A − ∅ are A (combine would append A's spans again,
+      // unchanged: they already obey the tolerance), and A ∩ ∅ or an empty
+      // first operand of a difference ends the node empty. (A drilled
+      // plate's ray misses most of its holes' boxes.)
+      while (next < node.end) {
+        const CsgNode& c = tree.nodes[next];
+        double c0 = f.t0, c1 = f.t1;
+        if (c.kind != CsgKind::kEmpty && clip_to_box(c.box, slabs, c0, c1)) break;
+        if (node.kind == CsgKind::kIntersection ||
+            (node.kind == CsgKind::kDifference && f.children_done == 0)) {
+          lists_[f.slot].clear();
+          next = node.end;
+          break;
+        }
+        next = c.end;
+      }
+      f.next_child = next;
+      finished = next >= node.end;
     }
     if (finished) {
       frames_.pop_back();
@@ -139,10 +187,20 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
 void build_surface_bvh(CsgTree& tree) {
   tree.surface_wide.clear();
   tree.surface_items.clear();
-  if (tree.surfaces.size() < 4) return;  // a few are tested one by one
+  tree.surface_in_world.assign(tree.primitives.size(), 0);
+  for (uint32_t id : tree.surfaces) {
+    const Mat4& m = tree.primitives[id].xf.local_from_world;
+    bool identity = true;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) identity &= m.m[i][j] == (i == j ? 1.0 : 0.0);
+    tree.surface_in_world[id] = identity;
+  }
+  if (tree.surfaces.size() < 2) return;  // one is tested on its own, against its box
   std::vector<Box> boxes;
   for (uint32_t id : tree.surfaces) boxes.push_back(tree.primitives[id].world_box);
-  const Bvh bvh = build_bvh(boxes);
+  BvhBuildOptions options;
+  options.max_leaf = 1;
+  const Bvh bvh = build_bvh(boxes, options);
   tree.surface_wide = collapse_to_wide(bvh);
   for (uint32_t i : bvh.order) tree.surface_items.push_back(tree.surfaces[i]);
 }
@@ -152,6 +210,7 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
   tree.bvh_items.clear();
   tree.root_wide.clear();
   tree.root_items.clear();
+  tree.root_spheres.clear();
   tree.root_unbounded.clear();
   std::vector<uint32_t> kids;
   std::vector<Box> boxes;
@@ -178,6 +237,16 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
     if (n == 0) {
       tree.root_wide = collapse_to_wide(bvh);
       for (uint32_t i : bvh.order) tree.root_items.push_back(kids[i]);
+      tree.root_spheres.resize(tree.root_items.size());
+      for (size_t i = 0; i < tree.root_items.size(); ++i) {
+        const CsgNode& child = tree.nodes[tree.root_items[i]];
+        if (child.kind != CsgKind::kPrimitive) continue;
+        const Primitive& prim = tree.primitives[child.primitive];
+        if (prim.type != PrimitiveType::kSphere) continue;
+        tree.root_spheres[i].local_from_world = prim.xf.local_from_world;
+        tree.root_spheres[i].radius = prim.p[0];
+        tree.root_spheres[i].primitive = child.primitive;
+      }
     }
     if (scan) continue;
     node.bvh = static_cast<uint32_t>(tree.bvh.size());
@@ -202,8 +271,11 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
   out.swap(lists_[0]);
 }
 
-bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, false, hit);
+bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                                   LazyWideRay& wray, Span& hit, bool any_only, uint32_t* occluder,
+                                   const SpanTolerance* tol) {
+  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol);
+  if (tree.nodes.empty()) return false;
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, true, nullptr);
   const SpanList& result = lists_[0];
   if (result.empty()) return false;
@@ -211,80 +283,146 @@ bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, Span& h
   return true;
 }
 
-bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
+bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                               const WideRay& wray, bool any_only, Span& hit) {
   bool nearer = false;
-  const RaySlabs slabs(ray.origin, ray.dir);
+  // The watertight test's set-up for meshes in the world frame, made at
+  // the first one.
+  // (A union, not std::optional: GCC zero-fills an optional's 96 bytes.)
+  union LazyRay {
+    char none;
+    detail::WatertightRay ray;
+    LazyRay() : none(0) {}
+  } world;
+  const detail::WatertightRay* world_ray = nullptr;
+  // Whether surface `id` is crossed before the nearest so far (any_only:
+  // at all); true only then.
   auto test = [&](uint32_t id) {
     const Primitive& prim = tree.primitives[id];
     const double t_end = nearer ? hit.t_in : ray.t_max;
-    // The box only decides whether to look: a range clipped to a thin box
-    // could cut off the crossing it holds by an ulp.
-    double t0 = ray.t_min, t1 = t_end;
-    if (!clip_to_box(prim.world_box, slabs, t0, t1)) return;
-    const Vec3 o = prim.xf.local_from_world.point(ray.origin);
-    const Vec3 d = prim.xf.local_from_world.direction(ray.dir);
+    const Mesh& mesh = tree.meshes[prim.mesh];
     double t;
     uint32_t triangle;
-    if (!tree.meshes[prim.mesh].closest_crossing(o, d, ray.t_min, t_end, t, triangle)) return;
+    if (!tree.surface_in_world.empty() && tree.surface_in_world[id]) {
+      if (!world_ray) world_ray = new (&world.ray) detail::WatertightRay(ray.origin, ray.dir, slabs.inv);
+      if (any_only) return mesh.any_crossing(*world_ray, wray, ray.t_min, t_end);
+      if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return false;
+    } else {
+      const Vec3 o = prim.xf.local_from_world.point(ray.origin);
+      const Vec3 d = prim.xf.local_from_world.direction(ray.dir);
+      if (!mesh.closest_crossing(o, d, ray.t_min, t_end, t, triangle)) return false;
+      if (any_only) return true;
+    }
     // On a tie the lower primitive wins, whatever the order of the search.
-    if (nearer && !(t < hit.t_in || (t == hit.t_in && id < hit.in.primitive))) return;
+    if (nearer && !(t < hit.t_in || (t == hit.t_in && id < hit.in.primitive))) return false;
     hit = Span{t, t, {id, triangle}, {id, triangle}};
     nearer = true;
+    return true;
   };
   if (tree.surface_wide.empty()) {
-    for (uint32_t id : tree.surfaces) test(id);
+    for (uint32_t id : tree.surfaces) {
+      // The box only decides whether to look: a range clipped to a thin box
+      // could cut off the crossing it holds by an ulp.
+      double t0 = ray.t_min, t1 = nearer ? hit.t_in : ray.t_max;
+      if (clip_to_box(tree.primitives[id].world_box, slabs, t0, t1) && test(id) && any_only) return true;
+    }
     return nearer;
   }
-  // Many surfaces (an NFF scene has one per material): nearest boxes first.
+  const float t0f = float_down(ray.t_min);
+  float limit = float_up(ray.t_max);  // never below the nearest crossing so far
+  if (tree.surface_wide.size() == 1) {
+    // Up to four surfaces (an NFF scene has one per material): one node
+    // whose lanes are the surfaces, nearest first.
+    const WideNode& node = tree.surface_wide[0];
+    float tnear[4];
+    unsigned mask = intersect_lanes(node, wray, t0f, limit, tnear);
+    while (mask != 0) {
+      int lane = std::countr_zero(mask);
+      for (unsigned m = mask & (mask - 1); m != 0; m &= m - 1) {
+        const int other = std::countr_zero(m);
+        if (tnear[other] < tnear[lane]) lane = other;
+      }
+      mask &= ~(1u << lane);
+      if (tnear[lane] > limit) break;  // and so are the rest
+      if (test(tree.surface_items[node.child[lane] & ~WideNode::kLeaf])) {
+        if (any_only) return true;
+        limit = float_above(hit.t_in);
+      }
+    }
+    return nearer;
+  }
+  // Nearest boxes first; a leaf is one surface, whose box its lane has
+  // just been tested against.
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  stack[top++] = {0, 0, ray.t_min};
-  const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  while (top > 0) {
-    const WideStackEntry e = stack[--top];
-    const double limit = nearer ? hit.t_in : ray.t_max;
-    if (e.tnear > limit) continue;
+  WideStackEntry e{0, 0, t0f};
+  for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
-      for (uint32_t k = first; k < first + e.count; ++k) test(tree.surface_items[k]);
-      continue;
+      for (uint32_t k = first; k < first + e.count; ++k)
+        if (test(tree.surface_items[k])) {
+          if (any_only) return true;
+          limit = float_above(hit.t_in);
+        }
+    } else {
+      const WideNode& node = tree.surface_wide[e.child];
+      float tnear[4];
+      const unsigned mask = intersect_lanes(node, wray, t0f, limit, tnear);
+      if (mask != 0) {
+        e = nearest_and_push_rest(node, mask, tnear, stack, top);
+        continue;
+      }
     }
-    const WideNode& node = tree.surface_wide[e.child];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wray, ray.t_min, limit, tnear);
-    push_near_last(node, mask, tnear, stack, top);
+    do {
+      if (top == 0) return nearer;
+      e = stack[--top];
+    } while (e.tnear > limit);
   }
-  return nearer;
 }
 
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
+  // One set-up of the ray for every traversal below.
+  const RaySlabs slabs(ray.origin, ray.dir);
+  LazyWideRay wray;
+  wray.emplace(slabs.o, slabs.d, slabs.inv);
   Span surface;
-  if (tree.surfaces.empty() || !surface_hit(tree, ray, surface)) return solid_first_hit(tree, ray, hit);
+  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, *wray, false, surface))
+    return solid_first_hit(tree, ray, slabs, wray, hit);
+  if (tree.nodes.empty()) {
+    hit = surface;
+    return true;
+  }
   // The surfaces first (a ground polygon is cheap and often near): the
   // solid then only matters up to it. A solid's face at the same t wins, so
   // the search goes a little past the surface.
   const double t = surface.t_in;
+  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   RayD before = ray;
-  before.t_max =
-      std::min(ray.t_max,
-               just_past(t, std::max(2 * tolerance_for_ray(ray.origin, ray.dir).at(t), 1e-9 * std::fabs(t))));
-  if (solid_first_hit(tree, before, hit) && hit.t_in <= t) return true;
+  before.t_max = std::min(ray.t_max, just_past(t, std::max(2 * tol.at(t), 1e-9 * std::fabs(t))));
+  if (solid_first_hit(tree, before, slabs, wray, hit, false, nullptr, &tol) && hit.t_in <= t) return true;
   hit = surface;
   return true;
 }
 
 bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder) {
+  const RaySlabs slabs(ray.origin, ray.dir);
+  // Made only when a traversal needs it: not when the shadow cache answers.
+  LazyWideRay wray;
   Span hit;
-  if (!tree.surfaces.empty() && surface_hit(tree, ray, hit)) return true;
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, true, hit, occluder);
-  return solid_first_hit(tree, ray, hit);
+  // The solid first, for its shadow cache; then the surfaces (either order
+  // gives the same answer).
+  if (!tree.nodes.empty() && solid_first_hit(tree, ray, slabs, wray, hit, true, occluder)) return true;
+  if (tree.surfaces.empty()) return false;
+  if (!wray) wray.emplace(slabs.o, slabs.d, slabs.inv);
+  return surface_hit(tree, ray, slabs, *wray, true, hit);
 }
 
-bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
-                                    const SpanTolerance& tol, Span& out) {
+bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray,
+                                    const RaySlabs& slabs, double t0, double t1, const SpanTolerance& tol,
+                                    Span& out) {
   const CsgNode& n = tree.nodes[node];
   if (n.kind != CsgKind::kPrimitive) {
-    evaluate(tree, node, ray, t0, t1, true, nullptr);
+    evaluate(tree, node, ray, slabs, tol, t0, t1, true, nullptr);
     if (lists_[0].empty()) return false;
     out = lists_[0].front();
     return true;
@@ -296,12 +434,12 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
                     tol, scratch_, out);
 }
 
-bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any_only, Span& hit,
-                                  uint32_t* occluder) {
-  const RaySlabs slabs(ray.origin, ray.dir);
+bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
+                                  LazyWideRay& wray, bool any_only, Span& hit, uint32_t* occluder,
+                                  const SpanTolerance* known_tol) {
   double t0 = ray.t_min, t1 = ray.t_max;
   if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;
-  const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
+  const SpanTolerance tol = known_tol ? *known_tol : tolerance_for_ray(ray.origin, ray.dir);
   // The union's first entry is its children's earliest; a tie goes as the
   // span merge has it (union_tie). A child is searched up to
   // a little past the best entry so that a tie is seen at all (a span
@@ -311,14 +449,22 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any
   // the root's box: a tolerance of 0 (a ray from the origin) would leave a
   // range too short to classify a piece in (its points underflow).
   const double window = std::isfinite(t1 - t0) ? 1e-9 * (t1 - t0) : 0;
-  double limit = t1;  // how far a child is searched
-  auto consider = [&](uint32_t child) {
+  double limit = t1;                // how far a child is searched
+  float limit_f = float_up(limit);  // and no nearer, for the float box tests
+  // Root item `item` (an index into root_items), or any child when item
+  // is kNoChild.
+  auto consider = [&](uint32_t child, uint32_t item = kNoChild) {
     Span s;
-    if (!child_first_span(tree, child, ray, t0, limit, tol, s)) return;
+    if (item != kNoChild && tree.root_spheres[item].primitive != CsgTree::RootSphere::kNotSphere) {
+      if (!root_sphere_span(tree.root_spheres[item], ray.origin, ray.dir, t0, limit, tol, s)) return;
+    } else if (!child_first_span(tree, child, ray, slabs, t0, limit, tol, s)) {
+      return;
+    }
     if (!found || s.t_in < hit.t_in || (s.t_in == hit.t_in && union_tie(s.in, hit.in) == s.in)) {
       hit = s;
       found = true;
       limit = std::min(t1, just_past(hit.t_in, std::max(2 * tol.at(hit.t_in), window)));
+      limit_f = float_above(limit);
     }
   };
   if (occluder && *occluder != kNoOccluder) {
@@ -336,27 +482,33 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, bool any
   }
   // Nearest first from a fixed stack; an entry is a node, or a leaf's run of
   // items (first | kLeaf, count), with the distance at which its box starts.
+  if (!wray) wray.emplace(slabs.o, slabs.d, slabs.inv);
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  stack[top++] = {0, 0, t0};
-  const WideRay wray(slabs.o, slabs.d, slabs.inv);
-  while (top > 0) {
-    const WideStackEntry e = stack[--top];
-    if (e.tnear > limit) continue;
+  const float t0f = float_down(t0);
+  WideStackEntry e{0, 0, t0f};
+  for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
-        consider(tree.root_items[i]);
+        consider(tree.root_items[i], i);
         if (stop(tree.root_items[i])) return true;
       }
-      continue;
+    } else {
+      // The nearest lane hit is visited next without going through the stack.
+      const WideNode& node = tree.root_wide[e.child];
+      float tnear[4];
+      const unsigned mask = intersect_lanes(node, *wray, t0f, limit_f, tnear);
+      if (mask != 0) {
+        e = nearest_and_push_rest(node, mask, tnear, stack, top);
+        continue;
+      }
     }
-    const WideNode& node = tree.root_wide[e.child];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wray, t0, limit, tnear);
-    push_near_last(node, mask, tnear, stack, top);
+    do {
+      if (top == 0) return found;
+      e = stack[--top];
+    } while (e.tnear > limit_f);
   }
-  return found;
 }
 
 }  // namespace raycast

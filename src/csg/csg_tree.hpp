@@ -3,7 +3,10 @@
 // stacks").
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 #include "accel/bvh.hpp"
@@ -41,13 +44,26 @@ struct CsgTree {
   // children (half-spaces) are tested on every ray.
   std::vector<WideNode> root_wide;
   std::vector<uint32_t> root_items;
+  // Beside root_items: the children that are bare spheres (an SPD
+  // sphereflake has thousands) in two cache lines each, in leaf order, for
+  // the first-hit traversal; primitive == kNotSphere for the others.
+  struct alignas(64) RootSphere {
+    static constexpr uint32_t kNotSphere = 0xffffffffu;
+    Mat4 local_from_world;
+    double radius = 0;
+    uint32_t primitive = kNotSphere;
+  };
+  std::vector<RootSphere> root_spheres;
   std::vector<uint32_t> root_unbounded;
   // Open meshes (an NFF scene's polygons, a terrain): surfaces with no
   // inside, outside the CSG tree. first_hit and any_hit see them; spans do not.
   std::vector<uint32_t> surfaces;       // primitive indices
-  std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, when there are several
+  std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, one surface a leaf
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
-  uint32_t depth = 0;                   // longest root-to-leaf path, in nodes
+  // Per primitive: 1 for a surface whose local frame is the world's (an NFF
+  // scene's polygons), whose rays need no transform and share one set-up.
+  std::vector<uint8_t> surface_in_world;
+  uint32_t depth = 0;  // longest root-to-leaf path, in nodes
 
   /// The meshes and profiles that the primitives refer to.
   PrimitiveShapes shapes() const { return {meshes, profiles}; }
@@ -71,19 +87,51 @@ inline Primitive make_revolve_primitive(CsgTree& tree, RevolveProfile profile) {
 /// thousands), and the root union's wide closest-hit hierarchy.
 void build_union_bvhs(CsgTree& tree, uint32_t min_children = 8);
 
-/// Builds the wide hierarchy over the surfaces' world boxes (when there
-/// are at least 4 surfaces).
+/// Builds the wide hierarchy over the surfaces' world boxes when there are
+/// several, one surface per leaf (a surface costs a whole mesh traversal;
+/// a box, one lane).
 void build_surface_bvh(CsgTree& tree);
 
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
 /// origin's magnitude, in units of t.
-SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir);
+inline SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
+  const double scale = std::max({std::fabs(origin.x), std::fabs(origin.y), std::fabs(origin.z)});
+  SpanTolerance tol;
+  tol.base = tol.rel * scale / length(dir);
+  return tol;
+}
 
 /// Per-thread working memory for evaluating rays: the explicit stacks of
 /// frames and span lists. Reused across rays so that, once warm, evaluation
 /// allocates nothing.
+/// A WideRay made on first use, like std::optional<WideRay> but without
+/// the zero fill of its 200 bytes that GCC gives an optional on every ray.
+class LazyWideRay {
+ public:
+  LazyWideRay() : none_(0) {}
+  explicit operator bool() const { return made_; }
+  const WideRay& operator*() const { return ray_; }
+  const WideRay* operator->() const { return &ray_; }
+  void emplace(const Vec3& origin, const Vec3& dir, const Vec3& reciprocal) {
+    new (&ray_) WideRay(origin, dir, reciprocal);
+    made_ = true;
+  }
+
+ private:
+  union {
+    char none_;
+    WideRay ray_;  // trivially destructible
+  };
+  bool made_ = false;
+};
+
 class CsgEvaluator {
  public:
+  /// Whether children whose box the range misses are passed over without a
+  /// frame of their own (the default; off only for tests that check that it
+  /// changes nothing).
+  void set_pass_over_missed_children(bool on) { pass_over_missed_ = on; }
+
   /// Every span of the ray inside the solid, t within [ray.t_min, ray.t_max].
   void all_spans(const CsgTree& tree, const RayD& ray, SpanList& out);
   /// The same with only the primitives p where enabled[p] != 0 (the others
@@ -117,21 +165,33 @@ class CsgEvaluator {
   // The subtree at `root` over [t0, t1] into lists_[0].
   void evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, double t0, double t1, bool first_only,
                 const std::vector<uint8_t>* enabled);
+  // The same with the ray's slabs and tolerance already at hand.
+  void evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, const RaySlabs& slabs,
+                const SpanTolerance& tol, double t0, double t1, bool first_only,
+                const std::vector<uint8_t>* enabled);
   // The first span of the CSG node (a child of the root union) within
   // [t0, t1]; false when there is none.
-  bool child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, double t0, double t1,
-                        const SpanTolerance& tol, Span& out);
+  bool child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray, const RaySlabs& slabs, double t0,
+                        double t1, const SpanTolerance& tol, Span& out);
   // The nearest crossing of any surface (CsgTree::surfaces).
-  static bool surface_hit(const CsgTree& tree, const RayD& ray, Span& hit);
-  bool solid_first_hit(const CsgTree& tree, const RayD& ray, Span& hit);
+  // any_only: whether there is one at all (then hit is not filled in).
+  static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
+                          bool any_only, Span& hit);
+  // The solid's first hit (any_only: whether there is one); `wray` is made
+  // when a traversal needs it.
+  // `tol`, when not null, is tolerance_for_ray of this ray, already known.
+  bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
+                       Span& hit, bool any_only = false, uint32_t* occluder = nullptr,
+                       const SpanTolerance* tol = nullptr);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.
-  bool root_union_hit(const CsgTree& tree, const RayD& ray, bool any_only, Span& hit,
-                      uint32_t* occluder = nullptr);
+  bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
+                      bool any_only, Span& hit, uint32_t* occluder, const SpanTolerance* tol);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;
   uint32_t next_bvh_child(const CsgTree& tree, const RaySlabs& slabs, Frame& f);
 
+  bool pass_over_missed_ = true;
   std::vector<Frame> frames_;
   std::vector<SpanList> lists_;
   SpanList scratch_;                 // one primitive's spans in root_union_hit

@@ -33,10 +33,7 @@ Mesh::Mesh(std::vector<Vec3> vertices, std::vector<std::array<uint32_t, 3>> tria
   build_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-Vec3 Mesh::triangle_normal(uint32_t triangle) const {
-  const auto& t = triangles_[triangle];
-  return normalize(cross(vertices_[t[1]] - vertices_[t[0]], vertices_[t[2]] - vertices_[t[0]]));
-}
+Vec3 Mesh::triangle_normal(uint32_t triangle) const { return normals_[triangle]; }
 
 void Mesh::build() {
   // A binned-SAH tree collapsed to 4-wide nodes; triangles are reordered so
@@ -59,49 +56,89 @@ void Mesh::build() {
   }
   triangles_ = std::move(tris);
   face_of_ = std::move(faces);
+  // Unit normals, once (every hit that is shaded asks for one).
+  normals_.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const auto& t = triangles_[i];
+    normals_[i] = normalize(cross(vertices_[t[1]] - vertices_[t[0]], vertices_[t[2]] - vertices_[t[0]]));
+  }
   corners_.resize(n);
   for (size_t i = 0; i < n; ++i)
-    corners_[i] = {vertices_[triangles_[i][0]], vertices_[triangles_[i][1]], vertices_[triangles_[i][2]]};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = vertices_[triangles_[i][k]];
+      corners_[i].v[k][0] = p.x;
+      corners_[i].v[k][1] = p.y;
+      corners_[i].v[k][2] = p.z;
+    }
 }
 
 bool Mesh::closest_crossing(const Vec3& o, const Vec3& d, double t0, double t1, double& t,
                             uint32_t& triangle) const {
   if (nodes_.empty()) return false;
-  const detail::WatertightRay wray(o, d);
-  const WideRay wide(o, d);
+  return closest_crossing(detail::WatertightRay(o, d), WideRay(o, d), t0, t1, t, triangle);
+}
+
+bool Mesh::closest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
+                            double& t, uint32_t& triangle) const {
+  return nearest_crossing<false>(wray, wide, t0, t1, t, triangle);
+}
+
+bool Mesh::any_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1) const {
+  double t;
+  uint32_t triangle;
+  return nearest_crossing<true>(wray, wide, t0, t1, t, triangle);
+}
+
+template <bool kAny>
+bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
+                            double& t, uint32_t& triangle) const {
+  if (nodes_.empty()) return false;
+  const float t0f = float_down(t0);
+  float t1f = float_up(t1);  // never below t1: boxes are pruned against it
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
   int top = 0;
-  stack[top++] = {0, 0, t0};
+  WideStackEntry e{0, 0, t0f};
   bool found = false;
-  while (top > 0) {
-    const WideStackEntry e = stack[--top];
-    if (e.tnear > t1) continue;
+  for (;;) {
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
-        const auto& c = corners_[i];
+        const auto& c = corners_[i].v;
         double ti;
         if (wray.intersect(c[0], c[1], c[2], ti) && ti >= t0 && ti <= t1 &&
             (!found || ti < t || (ti == t && i < triangle))) {
+          if constexpr (kAny) return true;
           t = ti;
           t1 = ti;
+          t1f = float_above(ti);
           triangle = i;
           found = true;
         }
       }
-      continue;
+    } else {
+      // The nearest lane hit is visited next without going through the stack.
+      const WideNode& node = nodes_[e.child];
+      float tnear[4];
+      const unsigned mask = intersect_lanes(node, wide, t0f, t1f, tnear);
+      if (mask != 0) {
+        e = nearest_and_push_rest(node, mask, tnear, stack, top);
+        continue;
+      }
     }
-    const WideNode& node = nodes_[e.child];
-    double tnear[4];
-    const unsigned mask = intersect_lanes(node, wide, t0, t1, tnear);
-    push_near_last(node, mask, tnear, stack, top);
+    do {
+      if (top == 0) return found;
+      e = stack[--top];
+    } while (e.tnear > t1f);
   }
-  return found;
 }
 
 namespace detail {
 
-WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : o(origin) {
+WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : WatertightRay(origin, d, Vec3{}) {
+  sz = 1.0 / d[kz];
+}
+
+WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d, const Vec3& reciprocal) : o(origin) {
   // The largest direction component becomes z; keep the winding by swapping
   // x and y when d[kz] < 0.
   const double ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
@@ -111,7 +148,10 @@ WatertightRay::WatertightRay(const Vec3& origin, const Vec3& d) : o(origin) {
   if (d[kz] < 0) std::swap(kx, ky);
   sx = d[kx] / d[kz];
   sy = d[ky] / d[kz];
-  sz = 1.0 / d[kz];
+  sz = reciprocal[kz];  // 1.0 / d[kz]
+  ox = o[kx];
+  oy = o[ky];
+  oz = o[kz];
 }
 
 }  // namespace detail
