@@ -1241,9 +1241,11 @@ class SceneBuilder {
 
   // Throws on a negative size; returns nothing for a zero size (empty).
   static bool check_size(double x, const Args& args, std::string_view name) {
-    if (x < 0)
-      throw Error(args.get(name) ? args.get(name)->loc : args.node().loc,
+    if (x < 0) {
+      const Value* v = args.get(name);
+      throw Error(v ? v->loc : args.node().loc,
                   fmt::format("{}(): '{}' must not be negative", args.node().name, name));
+    }
     return x > 0;
   }
 
