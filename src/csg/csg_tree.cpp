@@ -467,13 +467,21 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
       limit_f = float_above(limit);
     }
   };
+  // The shadow cache holds a root item (kOccluderItem | index into
+  // root_items, so that a sphere is tested from its compact copy) or an
+  // unbounded child's node index.
+  constexpr uint32_t kOccluderItem = 0x80000000u;
   if (occluder && *occluder != kNoOccluder) {
-    consider(*occluder);
+    const uint32_t item = *occluder & ~kOccluderItem;
+    if ((*occluder & kOccluderItem) && item < tree.root_items.size())
+      consider(tree.root_items[item], item);
+    else if (!(*occluder & kOccluderItem) && *occluder < tree.nodes.size())
+      consider(*occluder);
     if (found) return true;
   }
-  auto stop = [&](uint32_t child) {
+  auto stop = [&](uint32_t cache) {
     if (!found || !any_only) return false;
-    if (occluder) *occluder = child;
+    if (occluder) *occluder = cache;
     return true;
   };
   for (uint32_t child : tree.root_unbounded) {
@@ -492,10 +500,9 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
         consider(tree.root_items[i], i);
-        if (stop(tree.root_items[i])) return true;
+        if (stop(kOccluderItem | i)) return true;
       }
     } else {
-      // The nearest lane hit is visited next without going through the stack.
       const WideNode& node = tree.root_wide[e.child];
       float tnear[4];
       const unsigned mask = intersect_lanes(node, *wray, t0f, limit_f, tnear);

@@ -130,7 +130,7 @@ class CsgEvaluator {
   /// `occluder` (may be null) is a shadow cache (Haines & Greenberg 1986,
   /// "The Light Buffer"): the root union's child that blocked the last ray
   /// towards the same light is tried first, and the one that blocks this
-  /// ray is written back. kNoOccluder when none is known.
+  /// ray is written back (an opaque value: start from kNoOccluder).
   static constexpr uint32_t kNoOccluder = 0xffffffffu;
   bool any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder = nullptr);
 

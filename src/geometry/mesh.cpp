@@ -116,7 +116,6 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
         }
       }
     } else {
-      // The nearest lane hit is visited next without going through the stack.
       const WideNode& node = nodes_[e.child];
       float tnear[4];
       const unsigned mask = intersect_lanes(node, wide, t0f, t1f, tnear);
