@@ -134,9 +134,12 @@ struct WideRay {
   alignas(16) float inv_up[3][4];
   uint32_t near_offset[3], far_offset[3];  // byte offsets of the planes in a WideNode
   bool in_range;
+  // cppcheck-suppress uninitMemberVar ; the delegated constructor fills every array
   WideRay(const Vec3& origin, const Vec3& dir)
       : WideRay(origin, dir, {1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z}) {}
-  // With the reciprocal already at hand (RaySlabs::inv).
+  // With the reciprocal already at hand (RaySlabs::inv). The arrays are
+  // filled below (fill() per axis), not zeroed first: that is per ray.
+  // cppcheck-suppress uninitMemberVar
   WideRay(const Vec3& origin, const Vec3& dir, const Vec3& reciprocal) {
     bool ok = true;
     for (int a = 0; a < 3; ++a) {
@@ -168,10 +171,14 @@ struct WideRay {
     for (int k = 0; k < 4; ++k) v[k] = x;
 #endif
   }
+  // The offsets are those of float arrays inside WideNode (offsetof above),
+  // so the cast lands on floats.
   const float* near_plane(const WideNode& node, int a) const {
+    // cppcheck-suppress invalidPointerCast
     return reinterpret_cast<const float*>(reinterpret_cast<const char*>(&node) + near_offset[a]);
   }
   const float* far_plane(const WideNode& node, int a) const {
+    // cppcheck-suppress invalidPointerCast
     return reinterpret_cast<const float*>(reinterpret_cast<const char*>(&node) + far_offset[a]);
   }
 };
