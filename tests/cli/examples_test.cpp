@@ -2,19 +2,25 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <vector>
 
 #include "raycast/render.hpp"
 
 namespace raycast {
 namespace {
 
+// The shipped examples, and the OpenSCAD examples kept as test inputs
+// (tests/data/openscad: 2-D extrusions, rotate_extrude, text meshed by openscad).
 TEST(Examples, EveryExampleLoadsAndIsSeen) {
   int checked = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(RAYCAST_SOURCE_DIR "/examples")) {
+  std::vector<std::filesystem::path> files;
+  for (const char* dir : {RAYCAST_SOURCE_DIR "/examples", RAYCAST_SOURCE_DIR "/tests/data/openscad"})
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) files.push_back(entry.path());
+  for (const std::filesystem::path& path : files) {
     // .scad models go through openscad, which scripts/build.sh installs.
-    if (entry.path().extension() != ".csg" && entry.path().extension() != ".scad") continue;
-    SCOPED_TRACE(entry.path().string());
-    const Scene scene = Scene::load_file(entry.path().string());
+    if (path.extension() != ".csg" && path.extension() != ".scad") continue;
+    SCOPED_TRACE(path.string());
+    const Scene scene = Scene::load_file(path.string());
     RenderOptions o;
     o.width = 64;
     o.height = 48;
@@ -26,7 +32,7 @@ TEST(Examples, EveryExampleLoadsAndIsSeen) {
     EXPECT_GT(seen, r.ids.size() / 50);  // the framed model covers a good part of the view
     ++checked;
   }
-  EXPECT_GE(checked, 8);
+  EXPECT_GE(checked, 11);
 }
 
 }  // namespace
