@@ -15,7 +15,8 @@ TEST(Examples, EveryExampleLoadsAndIsSeen) {
   int checked = 0;
   std::vector<std::filesystem::path> files;
   for (const char* dir : {RAYCAST_SOURCE_DIR "/examples", RAYCAST_SOURCE_DIR "/tests/data/openscad"})
-    for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) files.push_back(entry.path());
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
+      files.push_back(entry.path());
   for (const std::filesystem::path& path : files) {
     // .scad models go through openscad, which scripts/build.sh installs.
     if (path.extension() != ".csg" && path.extension() != ".scad") continue;
