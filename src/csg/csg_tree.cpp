@@ -8,31 +8,14 @@
 namespace raycast {
 
 namespace {
-// A root sphere's first span: first_span's sphere case (sphere_span in
-// primitive.cpp) operation for operation, on the compact copy, so the
-// result is the same to the bit (RootUnionBvh tests compare it with the
-// span evaluator's).
+// A root sphere's first span: first_span's sphere case (the same inline
+// sphere_span) on the compact copy, so the result is the same to the bit
+// (RootUnionBvh tests compare it with the span evaluator's).
 bool root_sphere_span(const CsgTree::RootSphere& s, const Vec3& wo, const Vec3& wd, double t0, double t1,
                       const SpanTolerance& tol, Span& out) {
   const Vec3 o = s.local_from_world.point(wo);
   const Vec3 d = s.local_from_world.direction(wd);
-  const double r = s.radius;
-  const double a = dot(d, d);
-  const double tc = -dot(o, d) / a;
-  const Vec3 nearest = o + tc * d;
-  const double h2 = r * r - dot(nearest, nearest);
-  if (!(h2 > 0)) return false;
-  const double half = std::sqrt(h2 / a);
-  out = {tc - half, tc + half, {s.primitive, 0}, {s.primitive, 0}};
-  if (out.t_in < t0) {
-    out.t_in = t0;
-    out.in = {};
-  }
-  if (out.t_out > t1) {
-    out.t_out = t1;
-    out.out = {};
-  }
-  return out.t_in < out.t_out && SpanList::long_enough(out, tol);
+  return sphere_span(s.radius, s.primitive, o, d, t0, t1, out) && SpanList::long_enough(out, tol);
 }
 
 constexpr uint32_t kItemBit = 0x80000000u;  // a bvh_stack_ entry that names a CSG child, not a BVH node

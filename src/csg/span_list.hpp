@@ -27,6 +27,18 @@ struct Span {
   SurfaceRef out;
 };
 
+/// Cuts the span to [t0, t1]; an end cut off is no surface (kNone).
+inline void clip_span(Span& s, double t0, double t1) {
+  if (s.t_in < t0) {
+    s.t_in = t0;
+    s.in = {};
+  }
+  if (s.t_out > t1) {
+    s.t_out = t1;
+    s.out = {};
+  }
+}
+
 /// How close two parameters must be to count as one: spans shorter than this
 /// are dropped and gaps shorter than this are closed, so coincident faces
 /// computed through different transforms leave no slivers. It is relative to

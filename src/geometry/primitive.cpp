@@ -94,14 +94,7 @@ void spans_from_breakpoints(Breakpoint* bp, int n, double t0, double t1, uint32_
 // Appends the part of a span within [t0, t1]; a cut end names no surface.
 void append_clipped(Span s, double t0, double t1, const SpanTolerance& tol, SpanList& out) {
   if (s.t_out <= t0 || s.t_in >= t1) return;
-  if (s.t_in < t0) {
-    s.t_in = t0;
-    s.in = {};
-  }
-  if (s.t_out > t1) {
-    s.t_out = t1;
-    s.out = {};
-  }
+  clip_span(s, t0, t1);
   out.append(s, tol);
 }
 
@@ -167,26 +160,7 @@ void intersect_block(const Primitive& prim, uint32_t id, const Vec3& o, const Ve
 // The sphere's one span within [t0, t1], before the tolerance test.
 bool sphere_span(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
                  Span& out) {
-  // Distance from the centre to the line computed from the nearest point, not
-  // from b² − 4ac, which loses the digits far from the sphere (Haines et al.,
-  // "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems 2019).
-  const double r = prim.p[0];
-  const double a = dot(d, d);
-  const double tc = -dot(o, d) / a;
-  const Vec3 nearest = o + tc * d;
-  const double h2 = r * r - dot(nearest, nearest);
-  if (!(h2 > 0)) return false;
-  const double half = std::sqrt(h2 / a);
-  out = {tc - half, tc + half, {id, 0}, {id, 0}};
-  if (out.t_in < t0) {
-    out.t_in = t0;
-    out.in = {};
-  }
-  if (out.t_out > t1) {
-    out.t_out = t1;
-    out.out = {};
-  }
-  return out.t_in < out.t_out;
+  return sphere_span(prim.p[0], id, o, d, t0, t1, out);
 }
 
 void intersect_sphere(const Primitive& prim, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,

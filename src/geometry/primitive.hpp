@@ -6,6 +6,7 @@
 // world t (Roth's combined transforms).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <string_view>
@@ -72,6 +73,26 @@ struct PrimitiveShapes {
   PrimitiveShapes(const std::vector<Mesh>& m, const std::vector<RevolveProfile>& p)
       : meshes(m), profiles(p) {}
 };
+
+/// The one span of the local ray o + t·d inside the sphere of radius r about
+/// the origin, cut to [t0, t1], before the tolerance test; false when there
+/// is none. Inline: the root union's compact spheres call it per ray too, and
+/// must get the same bits as first_span. The distance from the centre to the
+/// line comes from the nearest point, not from b² − 4ac, which loses the
+/// digits far from the sphere (Haines et al., "Precision Improvements for
+/// Ray/Sphere Intersection", Ray Tracing Gems 2019).
+inline bool sphere_span(double r, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
+                        Span& out) {
+  const double a = dot(d, d);
+  const double tc = -dot(o, d) / a;
+  const Vec3 nearest = o + tc * d;
+  const double h2 = r * r - dot(nearest, nearest);
+  if (!(h2 > 0)) return false;
+  const double half = std::sqrt(h2 / a);
+  out = {tc - half, tc + half, {id, 0}, {id, 0}};
+  clip_span(out, t0, t1);
+  return out.t_in < out.t_out;
+}
 
 /// Fills `out` with every span of the world ray inside the primitive with t in
 /// [t0, t1]; a span cut off by t0 or t1 has SurfaceRef::kNone at that end.

@@ -724,6 +724,16 @@ class SceneBuilder {
     return {sx, sy};
   }
 
+  // An index into `count` points in path or face `which` of a polygon or
+  // polyhedron (`what`: "polygon(): path"); the message is made only on error.
+  static uint32_t point_index(const Value& i, size_t count, const char* what, size_t which) {
+    if (i.kind != Value::Kind::Number || i.number < 0 || i.number != std::floor(i.number) ||
+        i.number >= static_cast<double>(count))
+      throw Error(i.loc, fmt::format("{} {} has an index that is not a point number 0..{}", what, which,
+                                     count == 0 ? 0 : count - 1));
+    return static_cast<uint32_t>(i.number);
+  }
+
   // polygon(points, paths): one loop of all the points, or one per path
   // (the first outlines, the others cut holes: OpenSCAD's even-odd rule).
   static Loops polygon_loops(const Args& args) {
@@ -749,13 +759,8 @@ class SceneBuilder {
       const Value& path = paths->items[k];
       if (path.kind != Value::Kind::Vector) args.fail(path, "paths", "a vector of index vectors");
       std::vector<Vec2> loop;
-      for (const Value& i : path.items) {
-        if (i.kind != Value::Kind::Number || i.number < 0 || i.number != std::floor(i.number) ||
-            i.number >= static_cast<double>(points.size()))
-          throw Error(i.loc, fmt::format("polygon(): path {} has an index that is not a point number 0..{}",
-                                         k, points.empty() ? 0 : points.size() - 1));
-        loop.push_back(points[static_cast<size_t>(i.number)]);
-      }
+      for (const Value& i : path.items)
+        loop.push_back(points[point_index(i, points.size(), "polygon(): path", k)]);
       if (loop.size() >= 3) loops.push_back(std::move(loop));
     }
     return loops;
@@ -1397,14 +1402,8 @@ class SceneBuilder {
       const Value& face = faces->items[f];
       if (face.kind != Value::Kind::Vector) args.fail(face, "faces", "a vector of point indices");
       std::vector<uint32_t> idx;
-      for (const Value& i : face.items) {
-        if (i.kind != Value::Kind::Number || i.number < 0 || i.number != std::floor(i.number) ||
-            i.number >= static_cast<double>(vertices.size()))
-          throw Error(i.loc,
-                      fmt::format("polyhedron(): face {} has an index that is not a point number 0..{}", f,
-                                  vertices.size() == 0 ? 0 : vertices.size() - 1));
-        idx.push_back(static_cast<uint32_t>(i.number));
-      }
+      for (const Value& i : face.items)
+        idx.push_back(point_index(i, vertices.size(), "polyhedron(): face", f));
       if (idx.size() < 3)
         throw Error(face.loc, fmt::format("polyhedron(): face {} has fewer than 3 points", f));
       triangulate_polygon(vertices, idx, triangles);
