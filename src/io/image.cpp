@@ -43,6 +43,24 @@ const std::array<float, 255>& srgb8_thresholds() {
   return table;
 }
 
+// The code at the start of each 1/4096 of [0, 1]: a value's code is its
+// bucket's, plus the thresholds between the bucket's start and the value
+// (at most two: the curve is steepest near 0, 12.92 * 255 codes per unit),
+// which gives upper_bound's answer without its eight probes.
+constexpr int kSrgb8Buckets = 4096;
+const std::array<uint8_t, kSrgb8Buckets>& srgb8_bucket_codes() {
+  static const std::array<uint8_t, kSrgb8Buckets> table = [] {
+    const auto& t = srgb8_thresholds();
+    std::array<uint8_t, kSrgb8Buckets> codes{};
+    for (int b = 0; b < kSrgb8Buckets; ++b) {
+      const float start = static_cast<float>(b) / kSrgb8Buckets;  // exact: a power of two
+      codes[b] = static_cast<uint8_t>(std::upper_bound(t.begin(), t.end(), start) - t.begin());
+    }
+    return codes;
+  }();
+  return table;
+}
+
 const std::array<float, 256>& srgb8_to_linear_table() {
   static const std::array<float, 256> table = [] {
     std::array<float, 256> t{};
@@ -182,6 +200,15 @@ bool write_png_rows(PngState* s, png_uint_32 width, png_uint_32 height, int bit_
   png_set_user_limits(s->png, kPngMaxDimension, kPngMaxDimension);
   png_set_IHDR(s->png, s->info, width, height, bit_depth, color_type, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (bit_depth == 8) {
+    // Rendered pictures (flat backgrounds, smooth shading) compress about as
+    // well unfiltered at zlib level 3 as with libpng's default (every filter
+    // tried per row, level 6), in a third to a half of the time: 1024x1024
+    // SPD balls-4 25 ms and 814 KB against 65 ms and 831 KB, teapot-12
+    // 197 KB against 178 KB (docs/benchmarks.md, third round).
+    png_set_filter(s->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+    png_set_compression_level(s->png, 3);
+  }
   png_write_info(s->png, s->info);
   // Samples are native-endian; PNG stores them big-endian. libpng swaps a
   // copy of each row, never the caller's data.
@@ -264,7 +291,10 @@ uint8_t linear_to_srgb8(float linear) {
   if (!(linear > 0.0f)) return 0;  // NaN too
   if (linear >= 1.0f) return 255;
   const auto& t = srgb8_thresholds();
-  return static_cast<uint8_t>(std::upper_bound(t.begin(), t.end(), linear) - t.begin());
+  // linear * 4096 is exact, so the bucket's start is at or below linear.
+  unsigned code = srgb8_bucket_codes()[static_cast<int>(linear * kSrgb8Buckets)];
+  while (code < t.size() && t[code] <= linear) ++code;
+  return static_cast<uint8_t>(code);
 }
 
 // ---- Reading ---------------------------------------------------------------

@@ -231,8 +231,14 @@ class Renderer {
     r.height = h;
     r.camera = camera_;
     r.color.assign(static_cast<size_t>(w) * h * 3, 0.0f);
-    center_.assign(static_cast<size_t>(w) * h, SampleInfo{});
-    center_color_.assign(static_cast<size_t>(w) * h, Vec3{});
+    // What the centre samples saw is kept only for adaptive AA and the maps
+    // (64 bytes a pixel, filled on one thread: 64 MB at 1024x1024).
+    keep_centers_ = options_.aa == AntiAliasing::kAdaptive || options_.want_depth || options_.want_normals ||
+                    options_.want_ids;
+    if (keep_centers_) {
+      center_.assign(static_cast<size_t>(w) * h, SampleInfo{});
+      center_color_.assign(static_cast<size_t>(w) * h, Vec3{});
+    }
     const int threads = options_.threads > 0 ? options_.threads : tbb::info::default_concurrency();
     tbb::task_arena arena(threads);
     tbb::enumerable_thread_specific<Tracer> tracers([&] {
@@ -320,9 +326,10 @@ class Renderer {
 
   void first_pass(Tracer& t, int x, int y, RenderResult& r) {
     const size_t i = static_cast<size_t>(y) * options_.width + x;
-    SampleInfo& info = center_[i];
+    SampleInfo unkept;
+    SampleInfo& info = keep_centers_ ? center_[i] : unkept;
     Vec3 c = sample(t, x + 0.5, y + 0.5, &info);
-    center_color_[i] = c;
+    if (keep_centers_) center_color_[i] = c;
     uint64_t n = 1;
     switch (options_.aa) {
       case AntiAliasing::kNone:
@@ -452,7 +459,8 @@ class Renderer {
   CameraRays rays_;
   Lighting lighting_;
   double offset_ = 0;
-  std::vector<SampleInfo> center_;
+  bool keep_centers_ = false;
+  std::vector<SampleInfo> center_;  // when keep_centers_
   std::vector<Vec3> center_color_;
   std::atomic<uint64_t> primary_rays_{0};
   std::atomic<int> tiles_done_{0};

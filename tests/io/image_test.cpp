@@ -173,6 +173,36 @@ TEST(ImageSrgb, KnownValues) {
   EXPECT_EQ(linear_to_srgb8(INFINITY), 255);
 }
 
+// The 8-bit code is the encoded value rounded to nearest (ties are a measure-
+// zero set the 255 float thresholds decide): checked against pow() on every
+// float of [0, 1] whose low 8 mantissa bits are zero, plus both neighbours
+// of each code's threshold.
+TEST(ImageSrgb, CodesAreTheRoundedCurve) {
+  auto code_space = [](float v) {
+    const double l = v;
+    return 255.0 * (l <= 0.0031308 ? l * 12.92 : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055);
+  };
+  int checked = 0;
+  for (uint32_t bits = 0; bits <= 0x3f800000u; bits += 256) {
+    const float v = std::bit_cast<float>(bits);
+    const double c = code_space(v);
+    // Within 1e-4 of a half code the float threshold may round either way.
+    if (std::fabs(c - std::floor(c) - 0.5) > 1e-4) ASSERT_EQ(linear_to_srgb8(v), std::lround(c)) << v;
+    ++checked;
+  }
+  EXPECT_GT(checked, 4000000);
+  for (int code = 1; code < 256; ++code) {
+    // The smallest float whose code is `code`, found by bisection on the bits.
+    uint32_t lo = 0, hi = 0x3f800000u;
+    while (hi - lo > 1) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      (linear_to_srgb8(std::bit_cast<float>(mid)) >= code ? hi : lo) = mid;
+    }
+    EXPECT_EQ(linear_to_srgb8(std::bit_cast<float>(lo)), code - 1) << code;
+    EXPECT_NEAR(code_space(std::bit_cast<float>(hi)), code - 0.5, 1e-4) << code;
+  }
+}
+
 TEST(ImageSrgb, Monotone) {
   float prev_lin = -1, prev_enc = -1;
   int prev_code = 0;
