@@ -13,6 +13,13 @@ namespace {
 // (RootUnionBvh tests compare it with the span evaluator's).
 bool root_sphere_span(const CsgTree::RootSphere& s, const Vec3& wo, const Vec3& wd, double t0, double t1,
                       const SpanTolerance& tol, Span& out) {
+  if (s.translation_only) {
+    // 1·x + 0·y + 0·z + t is x + t (up to the sign of a zero, which no
+    // result depends on), and 1·dx + 0·dy + 0·dz is dx.
+    const auto& m = s.local_from_world.m;
+    const Vec3 o{wo.x + m[0][3], wo.y + m[1][3], wo.z + m[2][3]};
+    return sphere_span(s.radius, s.primitive, o, wd, t0, t1, out) && SpanList::long_enough(out, tol);
+  }
   const Vec3 o = s.local_from_world.point(wo);
   const Vec3 d = s.local_from_world.direction(wd);
   return sphere_span(s.radius, s.primitive, o, d, t0, t1, out) && SpanList::long_enough(out, tol);
@@ -227,6 +234,10 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
         const Primitive& prim = tree.primitives[child.primitive];
         if (prim.type != PrimitiveType::kSphere) continue;
         tree.root_spheres[i].local_from_world = prim.xf.local_from_world;
+        const auto& m = prim.xf.local_from_world.m;
+        tree.root_spheres[i].translation_only = m[0][0] == 1 && m[0][1] == 0 && m[0][2] == 0 && m[1][0] == 0 &&
+                                                m[1][1] == 1 && m[1][2] == 0 && m[2][0] == 0 && m[2][1] == 0 &&
+                                                m[2][2] == 1;
         tree.root_spheres[i].radius = prim.p[0];
         tree.root_spheres[i].primitive = child.primitive;
       }

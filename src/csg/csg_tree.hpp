@@ -52,6 +52,10 @@ struct CsgTree {
     Mat4 local_from_world;
     double radius = 0;
     uint32_t primitive = kNotSphere;
+    // local_from_world's linear part is the identity (an NFF or OpenSCAD
+    // sphere is only moved): the local ray is the world ray plus the
+    // translation, the same numbers as the full product gives, without it.
+    bool translation_only = false;
   };
   std::vector<RootSphere> root_spheres;
   std::vector<uint32_t> root_unbounded;

@@ -120,16 +120,20 @@ Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
   return from_string(text.str(), path, options);
 }
 
-Hit Scene::first_hit(const Ray& ray) const {
+namespace {
+Hit first_hit_with(const Scene::Impl& s, CsgEvaluator& eval, const Ray& ray) {
   const RayD r = to_internal(ray);
   Span span;
   Hit hit;
-  if (!thread_evaluator().first_hit(impl_->tree, r, span)) return hit;
+  if (!eval.first_hit(s.tree, r, span)) return hit;
   hit.hit = true;
-  hit.surface = resolve(*impl_, r, span.t_in, span.in, true);
-  hit.material = material_of(*impl_, span.in);
+  hit.surface = resolve(s, r, span.t_in, span.in, true);
+  hit.material = material_of(s, span.in);
   return hit;
 }
+}  // namespace
+
+Hit Scene::first_hit(const Ray& ray) const { return first_hit_with(*impl_, thread_evaluator(), ray); }
 
 std::vector<Segment> Scene::segments(const Ray& ray) const {
   thread_local SpanList spans;
@@ -142,7 +146,9 @@ void Scene::first_hits(std::span<const Ray> rays, std::span<Hit> hits) const {
   if (hits.size() != rays.size()) throw Error("first_hits: hits.size() must equal rays.size()");
   tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 256),
                     [&](const tbb::blocked_range<size_t>& range) {
-                      for (size_t i = range.begin(); i < range.end(); ++i) hits[i] = first_hit(rays[i]);
+                      CsgEvaluator& eval = thread_evaluator();  // once a block: a thread_local's guard is per use
+                      for (size_t i = range.begin(); i < range.end(); ++i)
+                        hits[i] = first_hit_with(*impl_, eval, rays[i]);
                     });
 }
 
