@@ -282,9 +282,8 @@ struct WideStackEntry {
 
 /// Of the lanes in `mask` (not empty), returns the nearest and pushes the
 /// others farthest first, so that the next nearest comes off the stack
-/// next. (All are pushed and the nearest popped again: on this machine
-/// that ran faster than branching on the number of lanes hit, which the
-/// predictor cannot guess.)
+/// next. (No branch on the number of lanes hit, which the predictor
+/// cannot guess: the loops run over however many there are.)
 inline WideStackEntry nearest_and_push_rest(const WideNode& node, unsigned mask, const float tnear[4],
                                             WideStackEntry* stack, int& top) {
   int lanes[4] = {}, n = 0;
@@ -294,8 +293,9 @@ inline WideStackEntry nearest_and_push_rest(const WideNode& node, unsigned mask,
     for (; k > 0 && tnear[lanes[k - 1]] < tnear[lane]; --k) lanes[k] = lanes[k - 1];
     lanes[k] = lane;
   }
-  for (int k = 0; k < n; ++k) stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
-  return stack[--top];
+  for (int k = 0; k < n - 1; ++k) stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
+  const int nearest = lanes[n - 1];
+  return {node.child[nearest], node.count[nearest], tnear[nearest]};
 }
 
 }  // namespace raycast

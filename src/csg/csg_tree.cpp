@@ -185,7 +185,31 @@ void build_surface_bvh(CsgTree& tree) {
       for (int j = 0; j < 4; ++j) identity &= m.m[i][j] == (i == j ? 1.0 : 0.0);
     tree.surface_in_world[id] = identity;
   }
+  tree.world_surfaces.reset();
+  tree.world_surface_triangles.clear();
   if (tree.surfaces.size() < 2) return;  // one is tested on its own, against its box
+  const bool all_in_world = std::all_of(tree.surfaces.begin(), tree.surfaces.end(),
+                                        [&](uint32_t id) { return tree.surface_in_world[id] != 0; });
+  if (all_in_world) {
+    std::vector<uint32_t> ids = tree.surfaces;
+    std::sort(ids.begin(), ids.end());
+    std::vector<Vec3> vertices;
+    std::vector<std::array<uint32_t, 3>> triangles;
+    std::vector<uint32_t> codes;
+    for (uint32_t id : ids) {
+      const Mesh& mesh = tree.meshes[tree.primitives[id].mesh];
+      const auto base = static_cast<uint32_t>(vertices.size());
+      vertices.insert(vertices.end(), mesh.vertices().begin(), mesh.vertices().end());
+      for (uint32_t k = 0; k < mesh.triangles().size(); ++k) {
+        const auto& t = mesh.triangles()[k];
+        triangles.push_back({base + t[0], base + t[1], base + t[2]});
+        codes.push_back(static_cast<uint32_t>(tree.world_surface_triangles.size()));
+        tree.world_surface_triangles.push_back({id, k});
+      }
+    }
+    tree.world_surfaces.emplace(std::move(vertices), std::move(triangles), std::move(codes));
+    tree.world_surfaces->order_ties_by_face();
+  }
   std::vector<Box> boxes;
   for (uint32_t id : tree.surfaces) boxes.push_back(tree.primitives[id].world_box);
   BvhBuildOptions options;
@@ -289,6 +313,18 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     LazyRay() : none(0) {}
   } world;
   const detail::WatertightRay* world_ray = nullptr;
+  if (tree.world_surfaces) {
+    // The same triangles and tests as one surface at a time, in one search.
+    const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);
+    const Mesh& all = *tree.world_surfaces;
+    if (any_only) return all.any_crossing(wt, wray, ray.t_min, ray.t_max);
+    double t;
+    uint32_t triangle;
+    if (!all.closest_crossing(wt, wray, ray.t_min, ray.t_max, t, triangle)) return false;
+    const CsgTree::SurfaceTriangle& s = tree.world_surface_triangles[all.face_of(triangle)];
+    hit = Span{t, t, {s.primitive, s.triangle}, {s.primitive, s.triangle}};
+    return true;
+  }
   // Whether surface `id` is crossed before the nearest so far (any_only:
   // at all); true only then.
   auto test = [&](uint32_t id) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <new>
+#include <optional>
 #include <vector>
 
 #include "accel/bvh.hpp"
@@ -67,6 +68,15 @@ struct CsgTree {
   // Per primitive: 1 for a surface whose local frame is the world's (an NFF
   // scene's polygons), whose rays need no transform and share one set-up.
   std::vector<uint8_t> surface_in_world;
+  // Several surfaces, every one in the world frame (an NFF scene's polygons,
+  // a surface per material): all their triangles in one mesh, so that one
+  // traversal finds the nearest. Its face_of indexes world_surface_triangles,
+  // numbered by primitive and then by triangle, the order that decides ties.
+  struct SurfaceTriangle {
+    uint32_t primitive, triangle;  // the triangle in the primitive's mesh (its leaf order)
+  };
+  std::optional<Mesh> world_surfaces;
+  std::vector<SurfaceTriangle> world_surface_triangles;
   uint32_t depth = 0;  // longest root-to-leaf path, in nodes
 
   /// The meshes and profiles that the primitives refer to.

@@ -31,6 +31,10 @@ class Mesh {
   size_t boundary_edges() const { return boundary_edges_; }
   Vec3 triangle_normal(uint32_t triangle) const;
   double build_ms() const { return build_ms_; }  // the BVH's build time
+  /// Nearest-crossing ties go to the lower face_of value instead of the
+  /// lower triangle (a mesh that merges others, whose face_of numbers
+  /// their triangles in the order that decides ties among them).
+  void order_ties_by_face() { ties_by_face_ = true; }
 
   /// Every crossing of the line o + t·d with the surface, t in [t0, t1], as
   /// (t, triangle) pairs in `out`, unsorted. Watertight: a ray through an
@@ -72,6 +76,7 @@ class Mesh {
   Box bounds_;
   size_t boundary_edges_ = 0;
   double build_ms_ = 0;
+  bool ties_by_face_ = false;
 
   friend struct MeshAccess;
 };

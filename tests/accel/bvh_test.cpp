@@ -529,6 +529,51 @@ TEST(Surfaces, HierarchySameFirstHitsAsTestingEach) {
   EXPECT_GT(hits, 1000);
 }
 
+// Surfaces that are all in the world frame (an NFF scene's polygons) are
+// searched as one mesh: the same first hits as testing each, ties between
+// coincident squares of different surfaces going to the lower primitive.
+TEST(Surfaces, MergedWorldSurfacesSameFirstHitsAsTestingEach) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string text;
+  for (int i = 0; i < 30; ++i) {
+    // Every fifth square lies on the one before it.
+    const Vec3 c = i % 5 == 4 ? Vec3{0, 0, 0} : Vec3{3 * u(rng), 3 * u(rng), 3 * u(rng)};
+    const Vec3 a = normalize(Vec3{u(rng), u(rng), u(rng)});
+    const Vec3 b = normalize(cross(a, Vec3{u(rng), u(rng), u(rng)}));
+    std::string points;
+    for (const auto& [p, q] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      const Vec3 v = i % 5 >= 3 ? Vec3{0.7 * p, 0.7 * q, 0.25} : c + a * p + b * q;
+      points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", v.x, v.y, v.z);
+    }
+    text += fmt::format("color([{}, 0, 0]) polyhedron(points = [{}], faces = [[0, 1, 2, 3]]);\n", i / 30.0,
+                        points);
+  }
+  const auto with = build_scene(text, "s.csg", BuildOptions{true});
+  const auto without = build_scene(text, "s.csg", BuildOptions{false});
+  ASSERT_TRUE(with->tree.world_surfaces.has_value());
+  ASSERT_FALSE(without->tree.world_surfaces.has_value());
+  CsgEvaluator eval;
+  int hits = 0, ties = 0;
+  for (int r = 0; r < 5000; ++r) {
+    const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
+    const RayD ray{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, r % 3 == 0 ? 0.7 : kInf};
+    Span a, b;
+    const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(without->tree, ray, b);
+    ASSERT_EQ(fa, fb) << "ray " << r;
+    EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
+    if (!fa) continue;
+    ++hits;
+    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;
+    EXPECT_EQ(a.in, b.in) << "ray " << r;
+    // A ray through the shared square at z = 0.25 meets twelve surfaces at once.
+    ties += std::fabs(o.z + a.t_in * ray.dir.z - 0.25) < 1e-12 && std::fabs(o.x + a.t_in * ray.dir.x) < 0.7 &&
+            std::fabs(o.y + a.t_in * ray.dir.y) < 0.7;
+  }
+  EXPECT_GT(hits, 1000);
+  EXPECT_GT(ties, 50);
+}
+
 // An open mesh is a surface: drawn from both sides, seen by shadow rays,
 // part of the bounds, and refused where it would need an inside.
 TEST(Surfaces, AnOpenSquareIsHitFromBothSides) {
