@@ -187,7 +187,9 @@ void build_surface_bvh(CsgTree& tree) {
   }
   tree.world_surfaces.reset();
   tree.world_surface_triangles.clear();
-  if (tree.surfaces.size() < 2) return;  // one is tested on its own, against its box
+  tree.world_surface = CsgTree::kNoSurface;
+  if (tree.surfaces.size() == 1 && tree.surface_in_world[tree.surfaces[0]]) tree.world_surface = tree.surfaces[0];
+  if (tree.surfaces.size() < 2) return;  // one is tested on its own
   const bool all_in_world = std::all_of(tree.surfaces.begin(), tree.surfaces.end(),
                                         [&](uint32_t id) { return tree.surface_in_world[id] != 0; });
   if (all_in_world) {
@@ -313,15 +315,17 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     LazyRay() : none(0) {}
   } world;
   const detail::WatertightRay* world_ray = nullptr;
-  if (tree.world_surfaces) {
+  if (tree.world_surfaces || tree.world_surface != CsgTree::kNoSurface) {
     // The same triangles and tests as one surface at a time, in one search.
+    const bool merged = tree.world_surfaces.has_value();
+    const Mesh& all = merged ? *tree.world_surfaces : tree.meshes[tree.primitives[tree.world_surface].mesh];
     const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);
-    const Mesh& all = *tree.world_surfaces;
     if (any_only) return all.any_crossing(wt, wray, ray.t_min, ray.t_max);
     double t;
     uint32_t triangle;
     if (!all.closest_crossing(wt, wray, ray.t_min, ray.t_max, t, triangle)) return false;
-    const CsgTree::SurfaceTriangle& s = tree.world_surface_triangles[all.face_of(triangle)];
+    const CsgTree::SurfaceTriangle s =
+        merged ? tree.world_surface_triangles[all.face_of(triangle)] : CsgTree::SurfaceTriangle{tree.world_surface, triangle};
     hit = Span{t, t, {s.primitive, s.triangle}, {s.primitive, s.triangle}};
     return true;
   }

@@ -77,6 +77,11 @@ struct CsgTree {
   };
   std::optional<Mesh> world_surfaces;
   std::vector<SurfaceTriangle> world_surface_triangles;
+  // The only surface, when it is in the world frame (a terrain, a ground
+  // polygon): searched the same way, without the box test and the set-up
+  // of one surface at a time.
+  static constexpr uint32_t kNoSurface = 0xffffffffu;
+  uint32_t world_surface = kNoSurface;
   uint32_t depth = 0;  // longest root-to-leaf path, in nodes
 
   /// The meshes and profiles that the primitives refer to.

@@ -574,6 +574,46 @@ TEST(Surfaces, MergedWorldSurfacesSameFirstHitsAsTestingEach) {
   EXPECT_GT(ties, 50);
 }
 
+// A single surface in the world frame (a terrain) is searched without the
+// box test and per-surface set-up: the same hits as the plain path.
+TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string points, faces;
+  const int n = 12;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", i - n / 2, j - n / 2, u(rng));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i;
+      faces += fmt::format("{}[{}, {}, {}], [{}, {}, {}]", faces.empty() ? "" : ", ", a, a + 1, a + n + 2, a,
+                           a + n + 2, a + n + 1);
+    }
+  const std::string text = fmt::format("polyhedron(points = [{}], faces = [{}]);\n", points, faces);
+  const auto with = build_scene(text, "s.csg", BuildOptions{true});
+  const auto without = build_scene(text, "s.csg", BuildOptions{false});
+  ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);
+  ASSERT_EQ(without->tree.world_surface, CsgTree::kNoSurface);
+  CsgEvaluator eval;
+  int hits = 0;
+  for (int r = 0; r < 5000; ++r) {
+    const Vec3 o{8 * u(rng), 8 * u(rng), 3 * u(rng)};
+    // Grid points as targets: rays through edges and vertices.
+    const Vec3 target{std::round(6 * u(rng)), std::round(6 * u(rng)), r % 2 ? 0.0 : u(rng)};
+    const RayD ray{o, target - o, 0, r % 3 == 0 ? 0.7 : kInf};
+    Span a, b;
+    const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(without->tree, ray, b);
+    ASSERT_EQ(fa, fb) << "ray " << r;
+    EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
+    if (!fa) continue;
+    ++hits;
+    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;
+    EXPECT_EQ(a.in, b.in) << "ray " << r;
+  }
+  EXPECT_GT(hits, 1000);
+}
+
 // An open mesh is a surface: drawn from both sides, seen by shadow rays,
 // part of the bounds, and refused where it would need an inside.
 TEST(Surfaces, AnOpenSquareIsHitFromBothSides) {
