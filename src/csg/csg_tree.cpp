@@ -420,8 +420,24 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   LazyWideRay wray;
   wray.emplace(slabs.o, slabs.d, slabs.inv);
   Span surface;
-  if (tree.surfaces.empty() || !surface_hit(tree, ray, slabs, *wray, false, surface))
-    return solid_first_hit(tree, ray, slabs, wray, hit);
+  if (tree.surfaces.empty()) return solid_first_hit(tree, ray, slabs, wray, hit);
+  if (!tree.nodes.empty()) {
+    // The solids first when the ray meets their box before the surfaces'
+    // (a ray onto a sphereflake over its ground polygon): then the surfaces
+    // only up to the solid, whose box test usually ends that search. The
+    // answer is the same either way: a surface wins only when strictly
+    // nearer, and the nearest entry does not depend on the range searched.
+    double s0 = ray.t_min, s1 = ray.t_max, f0 = ray.t_min, f1 = ray.t_max;
+    const bool solid_box = clip_to_box(tree.nodes[0].box, slabs, s0, s1);
+    if (solid_box && (!clip_to_box(tree.surface_box, slabs, f0, f1) || s0 < f0)) {
+      if (!solid_first_hit(tree, ray, slabs, wray, hit)) return surface_hit(tree, ray, slabs, *wray, false, hit);
+      RayD before = ray;
+      before.t_max = hit.t_in;
+      if (surface_hit(tree, before, slabs, *wray, false, surface) && surface.t_in < hit.t_in) hit = surface;
+      return true;
+    }
+  }
+  if (!surface_hit(tree, ray, slabs, *wray, false, surface)) return solid_first_hit(tree, ray, slabs, wray, hit);
   if (tree.nodes.empty()) {
     hit = surface;
     return true;

@@ -1567,6 +1567,8 @@ void SceneBuilder::lift_surfaces() {
     for (uint32_t c : node.children) stack.push_back({c, it.under_operator || op});
   }
   std::sort(out_.tree.surfaces.begin(), out_.tree.surfaces.end());
+  out_.tree.surface_box = Box{};
+  for (uint32_t id : out_.tree.surfaces) out_.tree.surface_box.extend(out_.tree.primitives[id].world_box);
 }
 
 void SceneBuilder::simplify_and_flatten() {

@@ -614,6 +614,48 @@ TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
   EXPECT_GT(hits, 1000);
 }
 
+// Solids and surfaces together: whichever first_hit searches first (the
+// one whose box the ray meets first), the answer is the nearer of the
+// solids' and the surfaces' own first hits, a solid winning a tie.
+TEST(Surfaces, SolidsAndSurfacesInEitherOrderGiveTheNearer) {
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string solids, surfaces;
+  for (int i = 0; i < 20; ++i)
+    solids += fmt::format("translate([{}, {}, {}]) {}\n", 3 * u(rng), 3 * u(rng), 3 * u(rng),
+                          i % 2 ? "sphere(0.6);" : "cube(0.8, center = true);");
+  // A ground square, one through the solids, and one that lies on a cube's face (ties).
+  surfaces += "polyhedron(points = [[-6, -6, -4], [6, -6, -4], [6, 6, -4], [-6, 6, -4]], faces = [[0, 1, 2, 3]]);\n";
+  surfaces += "polyhedron(points = [[-5, -5, 0.1], [5, -5, 0.3], [5, 5, 0.2], [-5, 5, 0]], faces = [[0, 1, 2, 3]]);\n";
+  solids += "translate([0, 0, 5]) cube(2, center = true);\n";
+  surfaces += "polyhedron(points = [[-1, -1, 4], [1, -1, 4], [1, 1, 4], [-1, 1, 4]], faces = [[0, 1, 2, 3]]);\n";
+  for (bool bvh : {true, false}) {
+    const auto both = build_scene(solids + surfaces, "s.csg", BuildOptions{bvh});
+    const auto only_solids = build_scene(solids, "s.csg", BuildOptions{bvh});
+    const auto only_surfaces = build_scene(surfaces, "s.csg", BuildOptions{bvh});
+    CsgEvaluator eval;
+    int solid_wins = 0, surface_wins = 0;
+    for (int r = 0; r < 4000; ++r) {
+      const Vec3 o{8 * u(rng), 8 * u(rng), 8 * u(rng)};
+      const RayD ray{o, Vec3{3 * u(rng), 3 * u(rng), 4 * u(rng)} - o, 0, r % 4 == 0 ? 3.0 : kInf};
+      Span h, a, b;
+      const bool fh = eval.first_hit(both->tree, ray, h);
+      const bool fa = eval.first_hit(only_solids->tree, ray, a), fb = eval.first_hit(only_surfaces->tree, ray, b);
+      ASSERT_EQ(fh, fa || fb) << "ray " << r;
+      if (!fh) continue;
+      const bool solid = fa && (!fb || a.t_in <= b.t_in);
+      EXPECT_EQ(h.t_in, solid ? a.t_in : b.t_in) << "ray " << r;
+      // (An origin inside a solid gives an entry at the origin, with no surface.)
+      if (h.in.is_surface()) {
+        EXPECT_EQ(both->tree.primitives[h.in.primitive].surface, !solid) << "ray " << r;
+      }
+      (solid ? solid_wins : surface_wins) += 1;
+    }
+    EXPECT_GT(solid_wins, 300);
+    EXPECT_GT(surface_wins, 300);
+  }
+}
+
 // An open mesh is a surface: drawn from both sides, seen by shadow rays,
 // part of the bounds, and refused where it would need an inside.
 TEST(Surfaces, AnOpenSquareIsHitFromBothSides) {
