@@ -353,6 +353,12 @@ bool first_span(const Primitive& prim, uint32_t id, PrimitiveShapes shapes, cons
 }
 
 Vec3 primitive_normal(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& wp) {
+  if (prim.type == PrimitiveType::kMesh) {
+    // Stored unit normals; in the world frame (every hit of a polygon
+    // scene) not even transformed and normalised again.
+    const Vec3 n = shapes.meshes[prim.mesh].triangle_normal(face);
+    return prim.world_frame ? n : prim.xf.normal_to_world(n);
+  }
   const Vec3 p = prim.xf.local_from_world.point(wp);
   Vec3 n{0, 0, 1};
   switch (prim.type) {
@@ -399,8 +405,7 @@ Vec3 primitive_normal(const Primitive& prim, PrimitiveShapes shapes, uint32_t fa
       }
       break;
     }
-    case PrimitiveType::kMesh:
-      n = shapes.meshes[prim.mesh].triangle_normal(face);
+    case PrimitiveType::kMesh:  // above
       break;
     case PrimitiveType::kRevolve:
       if (prim.mesh < shapes.profiles.size()) n = revolve_normal(shapes.profiles[prim.mesh], face, p);

@@ -419,6 +419,9 @@ class SceneBuilder {
     if (!inverse || !prim->xf.world_from_local.is_finite())
       throw Error(n.loc, fmt::format("{}(): the transform is singular (it flattens space)", n.name));
     prim->xf.local_from_world = *inverse;
+    prim->world_frame = true;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 4; ++j) prim->world_frame &= prim->xf.world_from_local.m[i][j] == (i == j ? 1.0 : 0.0);
     prim->nudge = prim->xf.local_from_world.direction(kWorldNudge);
     prim->world_box = prim->type == PrimitiveType::kSphere
                           ? sphere_box(*prim)
