@@ -293,7 +293,8 @@ inline WideStackEntry nearest_and_push_rest(const WideNode& node, unsigned mask,
     for (; k > 0 && tnear[lanes[k - 1]] < tnear[lane]; --k) lanes[k] = lanes[k - 1];
     lanes[k] = lane;
   }
-  for (int k = 0; k < n - 1; ++k) stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
+  for (int k = 0; k < n - 1; ++k)
+    stack[top++] = {node.child[lanes[k]], node.count[lanes[k]], tnear[lanes[k]]};
   const int nearest = lanes[n - 1];
   return {node.child[nearest], node.count[nearest], tnear[nearest]};
 }

@@ -188,7 +188,8 @@ void build_surface_bvh(CsgTree& tree) {
   tree.world_surfaces.reset();
   tree.world_surface_triangles.clear();
   tree.world_surface = CsgTree::kNoSurface;
-  if (tree.surfaces.size() == 1 && tree.surface_in_world[tree.surfaces[0]]) tree.world_surface = tree.surfaces[0];
+  if (tree.surfaces.size() == 1 && tree.surface_in_world[tree.surfaces[0]])
+    tree.world_surface = tree.surfaces[0];
   if (tree.surfaces.size() < 2) return;  // one is tested on its own
   const bool all_in_world = std::all_of(tree.surfaces.begin(), tree.surfaces.end(),
                                         [&](uint32_t id) { return tree.surface_in_world[id] != 0; });
@@ -261,9 +262,9 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
         if (prim.type != PrimitiveType::kSphere) continue;
         tree.root_spheres[i].local_from_world = prim.xf.local_from_world;
         const auto& m = prim.xf.local_from_world.m;
-        tree.root_spheres[i].translation_only = m[0][0] == 1 && m[0][1] == 0 && m[0][2] == 0 && m[1][0] == 0 &&
-                                                m[1][1] == 1 && m[1][2] == 0 && m[2][0] == 0 && m[2][1] == 0 &&
-                                                m[2][2] == 1;
+        tree.root_spheres[i].translation_only = m[0][0] == 1 && m[0][1] == 0 && m[0][2] == 0 &&
+                                                m[1][0] == 0 && m[1][1] == 1 && m[1][2] == 0 &&
+                                                m[2][0] == 0 && m[2][1] == 0 && m[2][2] == 1;
         tree.root_spheres[i].radius = prim.p[0];
         tree.root_spheres[i].primitive = child.primitive;
       }
@@ -305,6 +306,20 @@ bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const R
 
 bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
                                const WideRay& wray, bool any_only, Span& hit) {
+  if (tree.world_surfaces || tree.world_surface != CsgTree::kNoSurface) {
+    // The same triangles and tests as one surface at a time, in one search.
+    const bool merged = tree.world_surfaces.has_value();
+    const Mesh& all = merged ? *tree.world_surfaces : tree.meshes[tree.primitives[tree.world_surface].mesh];
+    const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);
+    if (any_only) return all.any_crossing(wt, wray, ray.t_min, ray.t_max);
+    double t;
+    uint32_t triangle;
+    if (!all.closest_crossing(wt, wray, ray.t_min, ray.t_max, t, triangle)) return false;
+    const CsgTree::SurfaceTriangle s = merged ? tree.world_surface_triangles[all.face_of(triangle)]
+                                              : CsgTree::SurfaceTriangle{tree.world_surface, triangle};
+    hit = Span{t, t, {s.primitive, s.triangle}, {s.primitive, s.triangle}};
+    return true;
+  }
   bool nearer = false;
   // The watertight test's set-up for meshes in the world frame, made at
   // the first one.
@@ -315,20 +330,6 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     LazyRay() : none(0) {}
   } world;
   const detail::WatertightRay* world_ray = nullptr;
-  if (tree.world_surfaces || tree.world_surface != CsgTree::kNoSurface) {
-    // The same triangles and tests as one surface at a time, in one search.
-    const bool merged = tree.world_surfaces.has_value();
-    const Mesh& all = merged ? *tree.world_surfaces : tree.meshes[tree.primitives[tree.world_surface].mesh];
-    const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);
-    if (any_only) return all.any_crossing(wt, wray, ray.t_min, ray.t_max);
-    double t;
-    uint32_t triangle;
-    if (!all.closest_crossing(wt, wray, ray.t_min, ray.t_max, t, triangle)) return false;
-    const CsgTree::SurfaceTriangle s =
-        merged ? tree.world_surface_triangles[all.face_of(triangle)] : CsgTree::SurfaceTriangle{tree.world_surface, triangle};
-    hit = Span{t, t, {s.primitive, s.triangle}, {s.primitive, s.triangle}};
-    return true;
-  }
   // Whether surface `id` is crossed before the nearest so far (any_only:
   // at all); true only then.
   auto test = [&](uint32_t id) {
@@ -430,14 +431,16 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
     double s0 = ray.t_min, s1 = ray.t_max, f0 = ray.t_min, f1 = ray.t_max;
     const bool solid_box = clip_to_box(tree.nodes[0].box, slabs, s0, s1);
     if (solid_box && (!clip_to_box(tree.surface_box, slabs, f0, f1) || s0 < f0)) {
-      if (!solid_first_hit(tree, ray, slabs, wray, hit)) return surface_hit(tree, ray, slabs, *wray, false, hit);
+      if (!solid_first_hit(tree, ray, slabs, wray, hit))
+        return surface_hit(tree, ray, slabs, *wray, false, hit);
       RayD before = ray;
       before.t_max = hit.t_in;
       if (surface_hit(tree, before, slabs, *wray, false, surface) && surface.t_in < hit.t_in) hit = surface;
       return true;
     }
   }
-  if (!surface_hit(tree, ray, slabs, *wray, false, surface)) return solid_first_hit(tree, ray, slabs, wray, hit);
+  if (!surface_hit(tree, ray, slabs, *wray, false, surface))
+    return solid_first_hit(tree, ray, slabs, wray, hit);
   if (tree.nodes.empty()) {
     hit = surface;
     return true;

@@ -106,7 +106,8 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
         const auto& c = corners_[i].v;
         double ti;
         if (wray.intersect(c[0], c[1], c[2], ti) && ti >= t0 && ti <= t1 &&
-            (!found || ti < t || (ti == t && (ties_by_face_ ? face_of_[i] < face_of_[triangle] : i < triangle)))) {
+            (!found || ti < t ||
+             (ti == t && (ties_by_face_ ? face_of_[i] < face_of_[triangle] : i < triangle)))) {
           if constexpr (kAny) return true;
           t = ti;
           t1 = ti;

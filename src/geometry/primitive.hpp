@@ -41,10 +41,10 @@ struct Primitive {
   Box local_box;  // local bounds (infinite for a half-space)
   Box world_box;  // world bounds, from local_box under xf
   double p[10] = {};
-  uint32_t mesh = 0;      // kMesh: index into the scene's meshes; kRevolve: into its profiles
-  uint32_t material = 0;  // index into the scene's materials
-  uint32_t node = 0;      // the scene node it came from (names, paths, source location)
-  bool surface = false;   // kMesh drawn as a surface (CsgTree::surfaces): no inside to pass through
+  uint32_t mesh = 0;         // kMesh: index into the scene's meshes; kRevolve: into its profiles
+  uint32_t material = 0;     // index into the scene's materials
+  uint32_t node = 0;         // the scene node it came from (names, paths, source location)
+  bool surface = false;      // kMesh drawn as a surface (CsgTree::surfaces): no inside to pass through
   bool world_frame = false;  // xf is the identity (an NFF scene's polygons): normals need no transform
   /// kWorldNudge in the local frame. A ray lying exactly in a face plane is
   /// classified as if moved by an infinitesimal multiple of it, the same

@@ -144,12 +144,11 @@ std::vector<Segment> Scene::segments(const Ray& ray) const {
 
 void Scene::first_hits(std::span<const Ray> rays, std::span<Hit> hits) const {
   if (hits.size() != rays.size()) throw Error("first_hits: hits.size() must equal rays.size()");
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 256),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      CsgEvaluator& eval = thread_evaluator();  // once a block: a thread_local's guard is per use
-                      for (size_t i = range.begin(); i < range.end(); ++i)
-                        hits[i] = first_hit_with(*impl_, eval, rays[i]);
-                    });
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, rays.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+        CsgEvaluator& eval = thread_evaluator();  // once a block: a thread_local's guard is per use
+        for (size_t i = range.begin(); i < range.end(); ++i) hits[i] = first_hit_with(*impl_, eval, rays[i]);
+      });
 }
 
 void Scene::segments(std::span<const Ray> rays, std::vector<Segment>& segments,

@@ -421,7 +421,8 @@ class SceneBuilder {
     prim->xf.local_from_world = *inverse;
     prim->world_frame = true;
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 4; ++j) prim->world_frame &= prim->xf.world_from_local.m[i][j] == (i == j ? 1.0 : 0.0);
+      for (int j = 0; j < 4; ++j)
+        prim->world_frame &= prim->xf.world_from_local.m[i][j] == (i == j ? 1.0 : 0.0);
     prim->nudge = prim->xf.local_from_world.direction(kWorldNudge);
     prim->world_box = prim->type == PrimitiveType::kSphere
                           ? sphere_box(*prim)

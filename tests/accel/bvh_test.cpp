@@ -625,10 +625,14 @@ TEST(Surfaces, SolidsAndSurfacesInEitherOrderGiveTheNearer) {
     solids += fmt::format("translate([{}, {}, {}]) {}\n", 3 * u(rng), 3 * u(rng), 3 * u(rng),
                           i % 2 ? "sphere(0.6);" : "cube(0.8, center = true);");
   // A ground square, one through the solids, and one that lies on a cube's face (ties).
-  surfaces += "polyhedron(points = [[-6, -6, -4], [6, -6, -4], [6, 6, -4], [-6, 6, -4]], faces = [[0, 1, 2, 3]]);\n";
-  surfaces += "polyhedron(points = [[-5, -5, 0.1], [5, -5, 0.3], [5, 5, 0.2], [-5, 5, 0]], faces = [[0, 1, 2, 3]]);\n";
+  surfaces +=
+      "polyhedron(points = [[-6, -6, -4], [6, -6, -4], [6, 6, -4], [-6, 6, -4]], faces = [[0, 1, 2, 3]]);\n";
+  surfaces +=
+      "polyhedron(points = [[-5, -5, 0.1], [5, -5, 0.3], [5, 5, 0.2], [-5, 5, 0]], faces = [[0, 1, 2, "
+      "3]]);\n";
   solids += "translate([0, 0, 5]) cube(2, center = true);\n";
-  surfaces += "polyhedron(points = [[-1, -1, 4], [1, -1, 4], [1, 1, 4], [-1, 1, 4]], faces = [[0, 1, 2, 3]]);\n";
+  surfaces +=
+      "polyhedron(points = [[-1, -1, 4], [1, -1, 4], [1, 1, 4], [-1, 1, 4]], faces = [[0, 1, 2, 3]]);\n";
   for (bool bvh : {true, false}) {
     const auto both = build_scene(solids + surfaces, "s.csg", BuildOptions{bvh});
     const auto only_solids = build_scene(solids, "s.csg", BuildOptions{bvh});
@@ -640,7 +644,8 @@ TEST(Surfaces, SolidsAndSurfacesInEitherOrderGiveTheNearer) {
       const RayD ray{o, Vec3{3 * u(rng), 3 * u(rng), 4 * u(rng)} - o, 0, r % 4 == 0 ? 3.0 : kInf};
       Span h, a, b;
       const bool fh = eval.first_hit(both->tree, ray, h);
-      const bool fa = eval.first_hit(only_solids->tree, ray, a), fb = eval.first_hit(only_surfaces->tree, ray, b);
+      const bool fa = eval.first_hit(only_solids->tree, ray, a),
+                 fb = eval.first_hit(only_surfaces->tree, ray, b);
       ASSERT_EQ(fh, fa || fb) << "ray " << r;
       if (!fh) continue;
       const bool solid = fa && (!fb || a.t_in <= b.t_in);

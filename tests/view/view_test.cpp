@@ -3,11 +3,13 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
 #include <chrono>
+#include <cstdio>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -146,7 +148,16 @@ bool wait_until(const std::function<bool()>& ready, std::chrono::milliseconds ti
 // tests running side by side never race for one. Black root window (-br).
 class XServer {
  public:
-  XServer() {
+  // One server at a time, across test processes (ctest -j runs the window
+  // tests side by side): with two Xvfb servers starting and stopping
+  // together, a viewer was seen (about one run in five) to get no window on
+  // its own display for 30 s. The lock is held for the server's life.
+  // (Close-on-exec: Xvfb must not inherit, and so hold, the lock.)
+  XServer() : lock_(open(tmp("raycast_xvfb.lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644)) {
+    if (lock_ >= 0) flock(lock_, LOCK_EX);
+    start();
+  }
+  void start() {
     int fds[2];
     if (pipe(fds) != 0) return;
     log_ = tmp("xvfb_" + std::to_string(getpid()) + ".log");
@@ -175,6 +186,7 @@ class XServer {
       int status = 0;
       waitpid(pid_, &status, 0);
     }
+    if (lock_ >= 0) close(lock_);  // releases the lock
   }
   XServer(const XServer&) = delete;
   XServer& operator=(const XServer&) = delete;
@@ -190,6 +202,7 @@ class XServer {
   }
 
  private:
+  int lock_ = -1;
   pid_t pid_ = -1;
   std::string display_, log_;
 };
@@ -249,16 +262,25 @@ class ViewWindow : public ::testing::Test {
     const bool seen = wait_until(
         [&] {
           if (!x_.screenshot(shot)) return false;
-          // The window is found once, while it shows no black (depth and normals draw misses black).
-          if (!window_) {
-            const Box b = window_box(shot);
-            if (b.x1 - b.x0 + 1 != 320 || b.y1 - b.y0 + 1 != 240) return false;
-            window_ = b;
-          }
+          // The window is where the non-black pixels make a 320x240 box. A
+          // shot that shows black inside it (depth and normals draw misses
+          // black) keeps the last box found; a clean one updates it, since
+          // the window may be mapped in one place and moved to another.
+          const Box b = window_box(shot);
+          if (b.x1 - b.x0 + 1 == 320 && b.y1 - b.y0 + 1 == 240) window_ = b;
+          if (!window_) return false;
           return ok(shot, *window_);
         },
         timeout);
     if (!shot.pixels.empty()) save_png(shot, tmp(name + ".png"));
+    if (!seen && !shot.pixels.empty()) {
+      // Kept apart from the next run's, for whoever reads a failed CI log.
+      const std::string kept = tmp(name + "_failed_" + std::to_string(getpid()) + ".png");
+      save_png(shot, kept);
+      const Box b = window_.value_or(Box{});
+      std::fprintf(stderr, "%s: no match in time; last shot %s, window box (%d, %d)-(%d, %d)\n", name.c_str(),
+                   kept.c_str(), b.x0, b.y0, b.x1, b.y1);
+    }
     return seen;
   }
 
