@@ -308,6 +308,12 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
                                const WideRay& wray, bool any_only, Span& hit) {
   if (tree.world_surfaces || tree.world_surface != CsgTree::kNoSurface) {
     // The same triangles and tests as one surface at a time, in one search.
+    // A flat box (a ground polygon) is first tested on its own: most shadow
+    // and reflected rays leave it, and so skip the watertight set-up.
+    if (tree.surface_box_flat) {
+      double b0 = ray.t_min, b1 = ray.t_max;
+      if (!clip_to_box(tree.surface_box, slabs, b0, b1)) return false;
+    }
     const bool merged = tree.world_surfaces.has_value();
     const Mesh& all = merged ? *tree.world_surfaces : tree.meshes[tree.primitives[tree.world_surface].mesh];
     const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);

@@ -64,6 +64,7 @@ struct CsgTree {
   // inside, outside the CSG tree. first_hit and any_hit see them; spans do not.
   std::vector<uint32_t> surfaces;       // primitive indices
   Box surface_box;                      // their world boxes' union
+  bool surface_box_flat = false;        // its thinnest side under 1e-3 of its widest
   std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, one surface a leaf
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
   // Per primitive: 1 for a surface whose local frame is the world's (an NFF

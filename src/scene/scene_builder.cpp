@@ -1573,6 +1573,10 @@ void SceneBuilder::lift_surfaces() {
   std::sort(out_.tree.surfaces.begin(), out_.tree.surfaces.end());
   out_.tree.surface_box = Box{};
   for (uint32_t id : out_.tree.surfaces) out_.tree.surface_box.extend(out_.tree.primitives[id].world_box);
+  const Vec3 extent = out_.tree.surface_box.size();
+  out_.tree.surface_box_flat =
+      !out_.tree.surfaces.empty() &&
+      std::min({extent.x, extent.y, extent.z}) < 1e-3 * std::max({extent.x, extent.y, extent.z});
 }
 
 void SceneBuilder::simplify_and_flatten() {
