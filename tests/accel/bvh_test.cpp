@@ -8,6 +8,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "csg/csg_tree.hpp"
@@ -490,6 +491,30 @@ TEST(MeshBvh, ClosestCrossingIsTheNearestOfAll) {
   EXPECT_GT(hits, 1000);
 }
 
+// First hits and shadow answers of a scene built with hierarchies (`with`)
+// against the plain path (`without`), to the bit, over `count` rays from
+// `make_ray`; calls `on_hit` with each hit. Returns how many rays hit.
+int expect_same_surface_hits(const Scene::Impl& with, const Scene::Impl& without, int count,
+                             const std::function<RayD(int)>& make_ray,
+                             const std::function<void(const RayD&, const Span&)>& on_hit = {}) {
+  CsgEvaluator eval;
+  int hits = 0;
+  for (int r = 0; r < count; ++r) {
+    const RayD ray = make_ray(r);
+    Span a, b;
+    const bool fa = eval.first_hit(with.tree, ray, a), fb = eval.first_hit(without.tree, ray, b);
+    EXPECT_EQ(fa, fb) << "ray " << r;
+    EXPECT_EQ(eval.any_hit(with.tree, ray), fb) << "ray " << r;
+    EXPECT_EQ(eval.any_hit(without.tree, ray), fb) << "ray " << r;
+    if (!fa || !fb) continue;
+    ++hits;
+    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;
+    EXPECT_EQ(a.in, b.in) << "ray " << r;
+    if (on_hit) on_hit(ray, a);
+  }
+  return hits;
+}
+
 // Many surfaces get a hierarchy of their own: the same first hits as
 // testing each one, ties (coincident squares) included.
 TEST(Surfaces, HierarchySameFirstHitsAsTestingEach) {
@@ -510,22 +535,11 @@ TEST(Surfaces, HierarchySameFirstHitsAsTestingEach) {
   const auto without = build_scene(text, "s.csg", BuildOptions{false});
   ASSERT_FALSE(with->tree.surface_wide.empty());
   ASSERT_TRUE(without->tree.surface_wide.empty());
-  CsgEvaluator eval;
-  int hits = 0;
-  for (int r = 0; r < 5000; ++r) {
+  const int hits = expect_same_surface_hits(*with, *without, 5000, [&](int r) {
     const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
     // Some shadow-like rays stop short.
-    const RayD ray{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, r % 3 == 0 ? 0.7 : kInf};
-    Span a, b;
-    const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(without->tree, ray, b);
-    ASSERT_EQ(fa, fb) << "ray " << r;
-    EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
-    EXPECT_EQ(eval.any_hit(without->tree, ray), fb);
-    if (!fa) continue;
-    ++hits;
-    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;
-    EXPECT_EQ(a.in, b.in) << "ray " << r;
-  }
+    return RayD{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, r % 3 == 0 ? 0.7 : kInf};
+  });
   EXPECT_GT(hits, 1000);
 }
 
@@ -553,29 +567,24 @@ TEST(Surfaces, MergedWorldSurfacesSameFirstHitsAsTestingEach) {
   const auto without = build_scene(text, "s.csg", BuildOptions{false});
   ASSERT_TRUE(with->tree.world_surfaces.has_value());
   ASSERT_FALSE(without->tree.world_surfaces.has_value());
-  CsgEvaluator eval;
-  int hits = 0, ties = 0;
-  for (int r = 0; r < 5000; ++r) {
-    const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
-    const RayD ray{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, r % 3 == 0 ? 0.7 : kInf};
-    Span a, b;
-    const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(without->tree, ray, b);
-    ASSERT_EQ(fa, fb) << "ray " << r;
-    EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
-    if (!fa) continue;
-    ++hits;
-    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;
-    EXPECT_EQ(a.in, b.in) << "ray " << r;
-    // A ray through the shared square at z = 0.25 meets twelve surfaces at once.
-    ties += std::fabs(o.z + a.t_in * ray.dir.z - 0.25) < 1e-12 && std::fabs(o.x + a.t_in * ray.dir.x) < 0.7 &&
-            std::fabs(o.y + a.t_in * ray.dir.y) < 0.7;
-  }
+  int ties = 0;
+  const int hits = expect_same_surface_hits(
+      *with, *without, 5000,
+      [&](int r) {
+        const Vec3 o{6 * u(rng), 6 * u(rng), 6 * u(rng)};
+        return RayD{o, Vec3{2 * u(rng), 2 * u(rng), 2 * u(rng)} - o, 0, r % 3 == 0 ? 0.7 : kInf};
+      },
+      [&](const RayD& ray, const Span& hit) {
+        // A ray through the shared square at z = 0.25 meets twelve surfaces at once.
+        const Vec3 p = ray.origin + hit.t_in * ray.dir;
+        ties += std::fabs(p.z - 0.25) < 1e-12 && std::fabs(p.x) < 0.7 && std::fabs(p.y) < 0.7;
+      });
   EXPECT_GT(hits, 1000);
   EXPECT_GT(ties, 50);
 }
 
 // A single surface in the world frame (a terrain) is searched without the
-// box test and per-surface set-up: the same hits as the plain path.
+// per-surface set-up: the same hits as the plain path.
 TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -595,22 +604,12 @@ TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
   const auto without = build_scene(text, "s.csg", BuildOptions{false});
   ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);
   ASSERT_EQ(without->tree.world_surface, CsgTree::kNoSurface);
-  CsgEvaluator eval;
-  int hits = 0;
-  for (int r = 0; r < 5000; ++r) {
+  const int hits = expect_same_surface_hits(*with, *without, 5000, [&](int r) {
     const Vec3 o{8 * u(rng), 8 * u(rng), 3 * u(rng)};
     // Grid points as targets: rays through edges and vertices.
     const Vec3 target{std::round(6 * u(rng)), std::round(6 * u(rng)), r % 2 ? 0.0 : u(rng)};
-    const RayD ray{o, target - o, 0, r % 3 == 0 ? 0.7 : kInf};
-    Span a, b;
-    const bool fa = eval.first_hit(with->tree, ray, a), fb = eval.first_hit(without->tree, ray, b);
-    ASSERT_EQ(fa, fb) << "ray " << r;
-    EXPECT_EQ(eval.any_hit(with->tree, ray), fb);
-    if (!fa) continue;
-    ++hits;
-    EXPECT_EQ(a.t_in, b.t_in) << "ray " << r;
-    EXPECT_EQ(a.in, b.in) << "ray " << r;
-  }
+    return RayD{o, target - o, 0, r % 3 == 0 ? 0.7 : kInf};
+  });
   EXPECT_GT(hits, 1000);
 }
 
