@@ -263,8 +263,8 @@ class ViewWindow : public ::testing::Test {
     err_ = tmp(name + ".err");
     // Now and then (under ctest -j2, about one run in ten on the 2-core
     // machine) a viewer starts, sleeps in its event loop, and Xvfb shows no
-    // window of it at all, as if its map request were never served. That
-    // is the X server's hiccup, not the viewer's: when no window shows
+    // window of it at all, as if its map request were never served (why is
+    // not known; a fresh server has always shown it): when no window shows
     // within 10 s, the server and the viewer are started again (twice at
     // most). Every check below still waits for the picture it asks for.
     for (int attempt = 0;; ++attempt) {
