@@ -177,22 +177,14 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
 void build_surface_bvh(CsgTree& tree) {
   tree.surface_wide.clear();
   tree.surface_items.clear();
-  tree.surface_in_world.assign(tree.primitives.size(), 0);
-  for (uint32_t id : tree.surfaces) {
-    const Mat4& m = tree.primitives[id].xf.local_from_world;
-    bool identity = true;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 4; ++j) identity &= m.m[i][j] == (i == j ? 1.0 : 0.0);
-    tree.surface_in_world[id] = identity;
-  }
   tree.world_surfaces.reset();
   tree.world_surface_triangles.clear();
   tree.world_surface = CsgTree::kNoSurface;
-  if (tree.surfaces.size() == 1 && tree.surface_in_world[tree.surfaces[0]])
+  if (tree.surfaces.size() == 1 && tree.primitives[tree.surfaces[0]].world_frame)
     tree.world_surface = tree.surfaces[0];
   if (tree.surfaces.size() < 2) return;  // one is tested on its own
   const bool all_in_world = std::all_of(tree.surfaces.begin(), tree.surfaces.end(),
-                                        [&](uint32_t id) { return tree.surface_in_world[id] != 0; });
+                                        [&](uint32_t id) { return tree.primitives[id].world_frame; });
   if (all_in_world) {
     std::vector<uint32_t> ids = tree.surfaces;
     std::sort(ids.begin(), ids.end());
@@ -344,7 +336,7 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     const Mesh& mesh = tree.meshes[prim.mesh];
     double t;
     uint32_t triangle;
-    if (!tree.surface_in_world.empty() && tree.surface_in_world[id]) {
+    if (prim.world_frame) {
       if (!world_ray) world_ray = new (&world.ray) detail::WatertightRay(ray.origin, ray.dir, slabs.inv);
       if (any_only) return mesh.any_crossing(*world_ray, wray, ray.t_min, t_end);
       if (!mesh.closest_crossing(*world_ray, wray, ray.t_min, t_end, t, triangle)) return false;

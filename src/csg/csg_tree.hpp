@@ -67,9 +67,6 @@ struct CsgTree {
   bool surface_box_flat = false;        // its thinnest side under 1e-3 of its widest
   std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, one surface a leaf
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
-  // Per primitive: 1 for a surface whose local frame is the world's (an NFF
-  // scene's polygons), whose rays need no transform and share one set-up.
-  std::vector<uint8_t> surface_in_world;
   // Several surfaces, every one in the world frame (an NFF scene's polygons,
   // a surface per material): all their triangles in one mesh, so that one
   // traversal finds the nearest. Its face_of indexes world_surface_triangles,

@@ -41,11 +41,12 @@ struct Primitive {
   Box local_box;  // local bounds (infinite for a half-space)
   Box world_box;  // world bounds, from local_box under xf
   double p[10] = {};
-  uint32_t mesh = 0;         // kMesh: index into the scene's meshes; kRevolve: into its profiles
-  uint32_t material = 0;     // index into the scene's materials
-  uint32_t node = 0;         // the scene node it came from (names, paths, source location)
-  bool surface = false;      // kMesh drawn as a surface (CsgTree::surfaces): no inside to pass through
-  bool world_frame = false;  // xf is the identity (an NFF scene's polygons): normals need no transform
+  uint32_t mesh = 0;      // kMesh: index into the scene's meshes; kRevolve: into its profiles
+  uint32_t material = 0;  // index into the scene's materials
+  uint32_t node = 0;      // the scene node it came from (names, paths, source location)
+  bool surface = false;   // kMesh drawn as a surface (CsgTree::surfaces): no inside to pass through
+  bool world_frame =
+      false;  // xf is the identity (an NFF scene's polygons): rays and normals need no transform
   /// kWorldNudge in the local frame. A ray lying exactly in a face plane is
   /// classified as if moved by an infinitesimal multiple of it, the same
   /// world direction for every primitive, so coincident faces of different
