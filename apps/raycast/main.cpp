@@ -1,6 +1,10 @@
 // raycast: CSG ray casting from the command line.
 #include <fmt/format.h>
 
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cctype>
 #include <charconv>
@@ -24,6 +28,28 @@ volatile std::sig_atomic_t g_signal = 0;
 void on_signal(int sig) {
   g_signal = sig;
   g_interrupted.store(true);
+}
+
+// A command lives for a second or less and touches most of what it
+// allocates once (a scene's primitives, a picture's pixels), so first-touch
+// page faults are a large part of it: about 10 µs each on the VMs we
+// measure on, 10,700 of them (0.1 s) in a 1024x1024 render of SPD balls 4
+// (docs/benchmarks.md). glibc is told to take its memory from one heap that
+// grows 256 MiB at a time (address space only; pages come as they are
+// touched) and never hands back, and the kernel to back that heap with
+// 2 MiB pages where it can (transparent huge pages), one fault per 512.
+void tune_allocator() {
+  constexpr size_t kPad = size_t{256} << 20, kHugePage = size_t{2} << 20;
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest: big blocks from the heap too
+  mallopt(M_TOP_PAD, static_cast<int>(kPad));
+  mallopt(M_TRIM_THRESHOLD, static_cast<int>(kPad));
+  const auto old_top = reinterpret_cast<uintptr_t>(sbrk(0));
+  void* volatile block = malloc(1 << 20);  // grows the heap, by the padding, now
+  free(block);
+  const auto top = reinterpret_cast<uintptr_t>(sbrk(0));
+  const uintptr_t start = (old_top + kHugePage - 1) & ~(kHugePage - 1);
+  // A hint: where the kernel has no huge pages to give, nothing changes.
+  if (top > start) madvise(reinterpret_cast<void*>(start), top - start, MADV_HUGEPAGE);
 }
 }  // namespace
 
@@ -157,6 +183,7 @@ Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags
 
 int main(int argc, char** argv) {
   using namespace raycast;
+  cli::tune_allocator();
   CLI::App app{"raycast: CSG ray casting for solid modeling (after Roth, 1982)", "raycast"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "raycast 0.1.0");

@@ -273,6 +273,14 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
   }
 }
 
+std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack) {
+  if (tree.root_items.size() < LightBuffer::kMinItems) return std::nullopt;
+  std::vector<Box> boxes;
+  boxes.reserve(tree.root_items.size());
+  for (uint32_t node : tree.root_items) boxes.push_back(tree.nodes[node].box);
+  return LightBuffer(boxes, light, slack);
+}
+
 void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, SpanList& out) {
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, false, nullptr);
   out.swap(lists_[0]);
@@ -286,8 +294,9 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
 
 bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
                                    LazyWideRay& wray, Span& hit, bool any_only, uint32_t* occluder,
-                                   const SpanTolerance* tol) {
-  if (!tree.root_wide.empty()) return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol);
+                                   const SpanTolerance* tol, const LightBuffer* light) {
+  if (!tree.root_wide.empty())
+    return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol, light);
   if (tree.nodes.empty()) return false;
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, true, nullptr);
   const SpanList& result = lists_[0];
@@ -297,15 +306,18 @@ bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const R
 }
 
 bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
-                               const WideRay& wray, bool any_only, Span& hit) {
+                               LazyWideRay& lazy_wray, bool any_only, Span& hit) {
   if (tree.world_surfaces || tree.world_surface != CsgTree::kNoSurface) {
     // The same triangles and tests as one surface at a time, in one search.
     // A flat box (a ground polygon) is first tested on its own: most shadow
-    // and reflected rays leave it, and so skip the watertight set-up.
+    // and reflected rays leave it, and so skip the watertight and wide-ray
+    // set-ups.
     if (tree.surface_box_flat) {
       double b0 = ray.t_min, b1 = ray.t_max;
       if (!clip_to_box(tree.surface_box, slabs, b0, b1)) return false;
     }
+    if (!lazy_wray) lazy_wray.emplace(slabs.o, slabs.d, slabs.inv);
+    const WideRay& wray = *lazy_wray;
     const bool merged = tree.world_surfaces.has_value();
     const Mesh& all = merged ? *tree.world_surfaces : tree.meshes[tree.primitives[tree.world_surface].mesh];
     const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);
@@ -318,6 +330,8 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     hit = Span{t, t, {s.primitive, s.triangle}, {s.primitive, s.triangle}};
     return true;
   }
+  if (!lazy_wray) lazy_wray.emplace(slabs.o, slabs.d, slabs.inv);
+  const WideRay& wray = *lazy_wray;
   bool nearer = false;
   // The watertight test's set-up for meshes in the world frame, made at
   // the first one.
@@ -414,10 +428,10 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
 }
 
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
-  // One set-up of the ray for every traversal below.
+  // One set-up of the ray for every traversal below (the wide ray's when
+  // one first needs it).
   const RaySlabs slabs(ray.origin, ray.dir);
   LazyWideRay wray;
-  wray.emplace(slabs.o, slabs.d, slabs.inv);
   Span surface;
   if (tree.surfaces.empty()) return solid_first_hit(tree, ray, slabs, wray, hit);
   if (!tree.nodes.empty()) {
@@ -430,14 +444,14 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
     const bool solid_box = clip_to_box(tree.nodes[0].box, slabs, s0, s1);
     if (solid_box && (!clip_to_box(tree.surface_box, slabs, f0, f1) || s0 < f0)) {
       if (!solid_first_hit(tree, ray, slabs, wray, hit))
-        return surface_hit(tree, ray, slabs, *wray, false, hit);
+        return surface_hit(tree, ray, slabs, wray, false, hit);
       RayD before = ray;
       before.t_max = hit.t_in;
-      if (surface_hit(tree, before, slabs, *wray, false, surface) && surface.t_in < hit.t_in) hit = surface;
+      if (surface_hit(tree, before, slabs, wray, false, surface) && surface.t_in < hit.t_in) hit = surface;
       return true;
     }
   }
-  if (!surface_hit(tree, ray, slabs, *wray, false, surface))
+  if (!surface_hit(tree, ray, slabs, wray, false, surface))
     return solid_first_hit(tree, ray, slabs, wray, hit);
   if (tree.nodes.empty()) {
     hit = surface;
@@ -455,17 +469,18 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   return true;
 }
 
-bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder) {
+bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder,
+                           const LightBuffer* light) {
   const RaySlabs slabs(ray.origin, ray.dir);
   // Made only when a traversal needs it: not when the shadow cache answers.
   LazyWideRay wray;
   Span hit;
   // The solid first, for its shadow cache; then the surfaces (either order
   // gives the same answer).
-  if (!tree.nodes.empty() && solid_first_hit(tree, ray, slabs, wray, hit, true, occluder)) return true;
+  if (!tree.nodes.empty() && solid_first_hit(tree, ray, slabs, wray, hit, true, occluder, nullptr, light))
+    return true;
   if (tree.surfaces.empty()) return false;
-  if (!wray) wray.emplace(slabs.o, slabs.d, slabs.inv);
-  return surface_hit(tree, ray, slabs, *wray, true, hit);
+  return surface_hit(tree, ray, slabs, wray, true, hit);
 }
 
 bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const RayD& ray,
@@ -487,7 +502,7 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
 
 bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
                                   LazyWideRay& wray, bool any_only, Span& hit, uint32_t* occluder,
-                                  const SpanTolerance* known_tol) {
+                                  const SpanTolerance* known_tol, const LightBuffer* light) {
   double t0 = ray.t_min, t1 = ray.t_max;
   if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;
   const SpanTolerance tol = known_tol ? *known_tol : tolerance_for_ray(ray.origin, ray.dir);
@@ -538,6 +553,20 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
   for (uint32_t child : tree.root_unbounded) {
     consider(child);
     if (stop(child)) return true;
+  }
+  LightBuffer::Cell cell;
+  if (any_only && light && light->lookup(ray.origin, ray.dir, t0, t1, cell)) {
+    // The items that can lie on the ray, by the same tests as below.
+    for (uint32_t i : cell.around) {
+      consider(tree.root_items[i], i);
+      if (stop(kOccluderItem | i)) return true;
+    }
+    for (const LightBuffer::Entry& entry : cell.entries) {
+      if (entry.near > cell.reach) break;  // and so are the rest
+      consider(tree.root_items[entry.item], entry.item);
+      if (stop(kOccluderItem | entry.item)) return true;
+    }
+    return false;
   }
   // Nearest first from a fixed stack; an entry is a node, or a leaf's run of
   // items (first | kLeaf, count), with the distance at which its box starts.

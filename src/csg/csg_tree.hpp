@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "accel/bvh.hpp"
+#include "accel/light_buffer.hpp"
 #include "csg/span_list.hpp"
 #include "geometry/primitive.hpp"
 
@@ -110,6 +111,12 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children = 8);
 /// a box, one lane).
 void build_surface_bvh(CsgTree& tree);
 
+/// The light buffer of a point light at `light` over the root union's
+/// bounded children (CsgTree::root_items), for CsgEvaluator::any_hit;
+/// nullopt when the root union has too few for it to pay. `slack` is how
+/// far from the light a shadow ray's line may pass (LightBuffer).
+std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack);
+
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
 /// origin's magnitude, in units of t.
 inline SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
@@ -166,8 +173,12 @@ class CsgEvaluator {
   /// "The Light Buffer"): the root union's child that blocked the last ray
   /// towards the same light is tried first, and the one that blocks this
   /// ray is written back (an opaque value: start from kNoOccluder).
+  /// `light` (may be null) is the light buffer of the light the ray heads
+  /// for, over the root union's items (light_buffer_for): its cell's items
+  /// are tested instead of the hierarchy, when it can answer for the ray.
   static constexpr uint32_t kNoOccluder = 0xffffffffu;
-  bool any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder = nullptr);
+  bool any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occluder = nullptr,
+               const LightBuffer* light = nullptr);
 
  private:
   struct Frame {
@@ -193,17 +204,20 @@ class CsgEvaluator {
                         double t1, const SpanTolerance& tol, Span& out);
   // The nearest crossing of any surface (CsgTree::surfaces).
   // any_only: whether there is one at all (then hit is not filled in).
-  static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, const WideRay& wray,
+  // `wray` is made when a traversal needs it.
+  static bool surface_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
                           bool any_only, Span& hit);
   // The solid's first hit (any_only: whether there is one); `wray` is made
   // when a traversal needs it.
   // `tol`, when not null, is tolerance_for_ray of this ray, already known.
   bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
                        Span& hit, bool any_only = false, uint32_t* occluder = nullptr,
-                       const SpanTolerance* tol = nullptr);
-  // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH.
+                       const SpanTolerance* tol = nullptr, const LightBuffer* light = nullptr);
+  // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH
+  // (any_only with a light buffer that answers: its cell's items instead).
   bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
-                      bool any_only, Span& hit, uint32_t* occluder, const SpanTolerance* tol);
+                      bool any_only, Span& hit, uint32_t* occluder, const SpanTolerance* tol,
+                      const LightBuffer* light);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;

@@ -86,7 +86,13 @@ struct PrimitiveShapes {
 inline bool sphere_span(double r, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
                         Span& out) {
   const double a = dot(d, d);
-  const double tc = -dot(o, d) / a;
+  const double od = dot(o, d), oo = dot(o, o);
+  // A line that passes well clear of the sphere is refused before the
+  // division and the square root: a² times the squared distance from the
+  // centre is oo·a − od², and beyond a relative 1e-10 of the terms
+  // (rounding is some 1e-16 of them) the test below fails too.
+  if (oo * a - od * od - r * r * a > 1e-10 * (oo * a + r * r * a)) return false;
+  const double tc = -od / a;
   const Vec3 nearest = o + tc * d;
   const double h2 = r * r - dot(nearest, nearest);
   if (!(h2 > 0)) return false;

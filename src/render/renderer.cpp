@@ -58,6 +58,9 @@ Vec3 rgb(const Color& c) { return {c.r, c.g, c.b}; }
 struct Lighting {
   std::vector<Light> lights;
   Vec3 background;
+  // Per light, its light buffer for the shadow rays (point lights over a
+  // root union of many children; otherwise none).
+  std::vector<std::optional<LightBuffer>> buffers;
 };
 
 // A default rig when the scene has none: a key light from the viewer's upper
@@ -96,7 +99,8 @@ struct Tracer {
   bool occluded(size_t light, const Vec3& o, const Vec3& d, double t_max) {
     ++rays;
     if (occluder.size() <= light) occluder.resize(light + 1, CsgEvaluator::kNoOccluder);
-    return eval.any_hit(scene->tree, RayD{o, d, 0, t_max}, &occluder[light]);
+    const std::optional<LightBuffer>& buffer = lighting->buffers[light];
+    return eval.any_hit(scene->tree, RayD{o, d, 0, t_max}, &occluder[light], buffer ? &*buffer : nullptr);
   }
 
   Vec3 surface_color(const Primitive& prim, const Material& m, uint32_t face, const Vec3& p) {
@@ -249,6 +253,16 @@ class Renderer {
       t.offset = offset_;
       return t;
     });
+    // Shadow rays start `offset_` off the surface and aim from the surface
+    // point, so their lines pass the light within that.
+    lighting_.buffers.assign(lighting_.lights.size(), std::nullopt);
+    if (options_.shadows)
+      arena.execute([&] {
+        tbb::parallel_for(size_t{0}, lighting_.lights.size(), [&](size_t i) {
+          const Light& light = lighting_.lights[i];
+          if (!light.directional) lighting_.buffers[i] = light_buffer_for(scene_.tree, light.position, offset_);
+        });
+      });
     const bool adaptive = options_.aa == AntiAliasing::kAdaptive;
     total_tiles_ = tiles_x() * tiles_y() * (adaptive ? 2 : 1);
     arena.execute([&] {

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "geometry/mesh.hpp"
+#include "geometry/primitive.hpp"
 #include "support/scene_helpers.hpp"
 
 namespace raycast {
@@ -44,6 +45,47 @@ TEST(Sphere, EntersAtDMinusR) {
   EXPECT_DOUBLE_EQ(segs[0].in.t, 48);
   EXPECT_DOUBLE_EQ(segs[0].out.t, 52);
   expect_vec_near(segs[0].in.normal, {0, 0, 1}, 1e-15);
+}
+
+// sphere_span refuses a line that passes well clear before its division
+// and square root: the answer must be what the full computation gives,
+// for lines near tangent (where the refusal's margin is all that decides),
+// through the centre, from far away and at every scale.
+TEST(Sphere, EarlyRefusalChangesNoAnswer) {
+  auto full = [](double r, const Vec3& o, const Vec3& d, double t0, double t1, Span& out) {
+    const double a = dot(d, d);
+    const double tc = -dot(o, d) / a;
+    const Vec3 nearest = o + tc * d;
+    const double h2 = r * r - dot(nearest, nearest);
+    if (!(h2 > 0)) return false;
+    const double half = std::sqrt(h2 / a);
+    out = {tc - half, tc + half, {7, 0}, {7, 0}};
+    clip_span(out, t0, t1);
+    return out.t_in < out.t_out;
+  };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1), e(-12, 12);
+  int near_tangent = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double scale = std::pow(10.0, e(rng));
+    const double r = scale * (0.1 + std::fabs(u(rng)));
+    const Vec3 dir = normalize(Vec3{u(rng), u(rng), u(rng)}) * std::pow(2.0, 4 * u(rng));
+    // A line whose distance from the centre is r times 1 + a tiny or small
+    // relative amount, either side.
+    Vec3 side = cross(dir, Vec3{u(rng), u(rng), u(rng)});
+    side = side / length(side);
+    const double rel = i % 2 ? std::pow(10.0, -16 * std::fabs(u(rng))) : 2 * std::fabs(u(rng));
+    const double miss = r * (1 + (i % 4 < 2 ? rel : -rel));
+    const Vec3 o = side * miss - dir * (scale * 100 * std::fabs(u(rng)));
+    near_tangent += rel < 1e-9;
+    Span a, b;
+    const bool ha = sphere_span(r, 7, o, dir, 0, kInf, a), hb = full(r, o, dir, 0, kInf, b);
+    ASSERT_EQ(ha, hb) << i;
+    if (!ha) continue;
+    EXPECT_EQ(a.t_in, b.t_in) << i;
+    EXPECT_EQ(a.t_out, b.t_out) << i;
+  }
+  EXPECT_GT(near_tangent, 10000);
 }
 
 TEST(Sphere, DiameterArgument) {

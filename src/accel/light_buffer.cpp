@@ -1,0 +1,193 @@
+#include "accel/light_buffer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "accel/bvh.hpp"  // float_down
+
+namespace raycast {
+
+namespace {
+
+// Face f looks along axis f / 2, positive for even f; its u and v are the
+// other two axes in order.
+constexpr int kOther[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+
+// Limits on one light's buffer: cells per face side, stored cells, and
+// entries (beyond a few per item, the cells are finer than they need be).
+constexpr int kMaxSide = 2048;
+constexpr size_t kMaxCells = size_t{1} << 21;
+constexpr size_t kEntriesPerItem = 24;
+// About one cell across the typical item.
+constexpr double kCellsAcrossItem = 1.0;
+
+double distance_to_box(const Box& b, const Vec3& p) {
+  double s = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = std::max({b.lo[a] - p[a], 0.0, p[a] - b.hi[a]});
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+// The cell of face coordinate u in [-1, 1] (u may be a little outside
+// after widening): floor((u + 1) / 2 · n), clamped.
+int cell_of(double u, int n) {
+  const double x = (u + 1) * 0.5 * n;
+  if (!(x > 0)) return 0;
+  if (x >= n) return n - 1;
+  return static_cast<int>(x);
+}
+
+// The range of u = q / z over q in [q0, q1] and z in [z0, z1], z1 > 0 and
+// z0 possibly <= 0 (then the part of the box in front of the face's plane,
+// whose u grows without bound as z goes to 0 unless q keeps one sign).
+void face_range(double q0, double q1, double z0, double z1, double& lo, double& hi) {
+  if (z0 > 0) {
+    lo = std::min(q0 / z0, q0 / z1);
+    hi = std::max(q1 / z0, q1 / z1);
+  } else {
+    lo = q0 >= 0 ? q0 / z1 : -kInf;
+    hi = q1 <= 0 ? q1 / z1 : kInf;
+  }
+  // Rounding: a relative 2^-52 or so per operation, far inside this.
+  lo -= 1e-9 + 1e-12 * std::fabs(lo);
+  hi += 1e-9 + 1e-12 * std::fabs(hi);
+}
+
+// An item's footprint on one face, in face coordinates.
+struct Footprint {
+  uint32_t item;
+  int face;
+  double u0, u1, v0, v1;
+  float near;
+};
+
+}  // namespace
+
+LightBuffer::LightBuffer(std::span<const Box> boxes, const Vec3& light, double slack)
+    : light_(light), slack_(slack) {
+  double scale = std::max({std::fabs(light.x), std::fabs(light.y), std::fabs(light.z)});
+  for (const Box& b : boxes)
+    scale = std::max({scale, std::fabs(b.lo.x), std::fabs(b.lo.y), std::fabs(b.lo.z), std::fabs(b.hi.x),
+                      std::fabs(b.hi.y), std::fabs(b.hi.z)});
+  // A ray's point in an item is within the slack of a point in the item's
+  // box on the exact ray from the light (its line's miss), and within twice
+  // the slack of the light itself if it lies past the light's nearest
+  // point; the 1e-12 of the scale covers the rounding of the differences
+  // and quotients below.
+  const double widen = 2 * slack + 1e-12 * scale;
+  const Vec3 pad{widen, widen, widen};
+
+  std::vector<Footprint> prints;
+  std::vector<double> sizes;
+  for (size_t k = 0; k < boxes.size(); ++k) {
+    const auto item = static_cast<uint32_t>(k);
+    const Box b{boxes[k].lo - pad, boxes[k].hi + pad};
+    if (inside_closed(b, light)) {
+      around_.push_back(item);
+      continue;
+    }
+    sizes.push_back(length(b.size()) / length(b.center() - light));
+    const float near = float_down(distance_to_box(b, light));
+    for (int f = 0; f < 6; ++f) {
+      const int a = f / 2;
+      const bool positive = f % 2 == 0;
+      const double z0 = positive ? b.lo[a] - light[a] : light[a] - b.hi[a];
+      const double z1 = positive ? b.hi[a] - light[a] : light[a] - b.lo[a];
+      if (!(z1 > 0)) continue;  // wholly behind this face
+      const int ub = kOther[a][0], vb = kOther[a][1];
+      Footprint p{item, f, 0, 0, 0, 0, near};
+      face_range(b.lo[ub] - light[ub], b.hi[ub] - light[ub], z0, z1, p.u0, p.u1);
+      face_range(b.lo[vb] - light[vb], b.hi[vb] - light[vb], z0, z1, p.v0, p.v1);
+      if (p.u0 > 1 || p.u1 < -1 || p.v0 > 1 || p.v1 < -1) continue;  // outside the face's cone
+      prints.push_back(p);
+    }
+  }
+
+  // Cells about as wide as the median item, fewer when the limits say so.
+  int n = 1;
+  if (!sizes.empty()) {
+    std::nth_element(sizes.begin(), sizes.begin() + static_cast<ptrdiff_t>(sizes.size() / 2), sizes.end());
+    const double typical = sizes[sizes.size() / 2];
+    const double side = typical > 0 ? kCellsAcrossItem * 2 / typical : kMaxSide;
+    n = static_cast<int>(std::clamp(std::ceil(side), 1.0, static_cast<double>(kMaxSide)));
+  }
+  struct Cells {
+    int i0, i1, j0, j1;
+  };
+  std::vector<Cells> cells(prints.size());
+  const size_t max_entries = kEntriesPerItem * boxes.size() + 4096;
+  for (;; n = std::max(1, n / 2)) {
+    faces_ = {};
+    std::array<Cells, 6> face_cells;
+    face_cells.fill(Cells{n, -1, n, -1});
+    size_t entries = 0;
+    for (size_t k = 0; k < prints.size(); ++k) {
+      const Footprint& p = prints[k];
+      Cells& c = cells[k];
+      c = {cell_of(p.u0, n), cell_of(p.u1, n), cell_of(p.v0, n), cell_of(p.v1, n)};
+      entries += static_cast<size_t>(c.i1 - c.i0 + 1) * static_cast<size_t>(c.j1 - c.j0 + 1);
+      Cells& fc = face_cells[static_cast<size_t>(p.face)];
+      fc = {std::min(fc.i0, c.i0), std::max(fc.i1, c.i1), std::min(fc.j0, c.j0), std::max(fc.j1, c.j1)};
+    }
+    size_t stored = 0;
+    for (size_t f = 0; f < 6; ++f) {
+      const Cells& fc = face_cells[f];
+      if (fc.i1 < fc.i0) continue;
+      faces_[f] = {fc.i0, fc.j0, fc.i1 - fc.i0 + 1, fc.j1 - fc.j0 + 1, static_cast<uint32_t>(stored)};
+      stored += static_cast<size_t>(faces_[f].w) * static_cast<size_t>(faces_[f].h);
+    }
+    if ((entries <= max_entries && stored <= kMaxCells) || n == 1) {
+      n_ = n;
+      // Counting sort of the entries into their cells.
+      cell_start_.assign(stored + 1, 0);
+      auto each_cell = [&](size_t k, auto&& body) {
+        const Face& face = faces_[static_cast<size_t>(prints[k].face)];
+        const Cells& c = cells[k];
+        for (int j = c.j0; j <= c.j1; ++j)
+          for (int i = c.i0; i <= c.i1; ++i)
+            body(face.first + static_cast<uint32_t>((j - face.j0) * face.w + (i - face.i0)));
+      };
+      for (size_t k = 0; k < prints.size(); ++k) each_cell(k, [&](uint32_t cell) { ++cell_start_[cell + 1]; });
+      for (size_t c = 0; c < stored; ++c) cell_start_[c + 1] += cell_start_[c];
+      entries_.resize(entries);
+      std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+      for (size_t k = 0; k < prints.size(); ++k)
+        each_cell(k, [&](uint32_t cell) { entries_[fill[cell]++] = {prints[k].near, prints[k].item}; });
+      for (size_t c = 0; c < stored; ++c)
+        std::sort(entries_.begin() + cell_start_[c], entries_.begin() + cell_start_[c + 1],
+                  [](const Entry& x, const Entry& y) { return x.near < y.near || (x.near == y.near && x.item < y.item); });
+      return;
+    }
+  }
+}
+
+bool LightBuffer::lookup(const Vec3& origin, const Vec3& dir, double t0, double t1, Cell& out) const {
+  const double dd = dot(dir, dir);
+  // Where the line comes nearest the light, and how near.
+  const double closest = dot(light_ - origin, dir) / dd;
+  const Vec3 miss = origin + closest * dir - light_;
+  if (!(dot(miss, miss) <= slack_ * slack_)) return false;  // also NaN
+  const double len = std::sqrt(dd);
+  if (!((t1 - closest) * len <= slack_)) return false;  // runs past the light
+  // The ray arrives at the light along -dir: that direction's cell.
+  const Vec3 w = -dir;
+  const double ax = std::fabs(w.x), ay = std::fabs(w.y), az = std::fabs(w.z);
+  const int a = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
+  const Face& face = faces_[static_cast<size_t>(2 * a + (w[a] < 0 ? 1 : 0))];
+  const double inv = 1 / std::fabs(w[a]);
+  const int i = cell_of(w[kOther[a][0]] * inv, n_) - face.i0;
+  const int j = cell_of(w[kOther[a][1]] * inv, n_) - face.j0;
+  out.around = around_;
+  out.entries = {};
+  // Every point of the ray lies within this of the light (the miss, plus
+  // the way from t0 to the nearest point, plus what lies past it).
+  out.reach = std::max(closest - t0, 0.0) * len * (1 + 1e-12) + 2 * slack_;
+  if (i < 0 || i >= face.w || j < 0 || j >= face.h) return true;
+  const size_t cell = face.first + static_cast<size_t>(j) * static_cast<size_t>(face.w) + static_cast<size_t>(i);
+  out.entries = std::span<const Entry>(entries_).subspan(cell_start_[cell], cell_start_[cell + 1] - cell_start_[cell]);
+  return true;
+}
+
+}  // namespace raycast
