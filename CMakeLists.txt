@@ -49,8 +49,11 @@ target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fm
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
-target_link_libraries(raycast_cli PRIVATE raycast raycast_options fmt::fmt nlohmann_json::nlohmann_json SDL2::SDL2
-                                          Threads::Threads)
+target_link_libraries(raycast_cli PRIVATE raycast raycast_options fmt::fmt nlohmann_json::nlohmann_json
+                                          Threads::Threads ${CMAKE_DL_LIBS})
+# SDL2's headers only: `raycast view` opens the library itself when it needs
+# a window (apps/raycast/sdl_library.hpp), so other commands do not load it.
+target_include_directories(raycast_cli PRIVATE $<TARGET_PROPERTY:SDL2::SDL2,INTERFACE_INCLUDE_DIRECTORIES>)
 if(TARGET CLI11::CLI11)
   target_link_libraries(raycast_cli PRIVATE CLI11::CLI11)
 endif()

@@ -14,6 +14,7 @@
 #include <raycast/render.hpp>
 
 #include "cli.hpp"
+#include "sdl_library.hpp"
 #include "view_worker.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -65,22 +66,22 @@ const char* mode_name(ViewMode m) {
 struct SdlSession {
   SdlSession() {
     // Ctrl-C stays raycast's (g_interrupted), not an SDL_QUIT event.
-    SDL_SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
-    if (SDL_Init(SDL_INIT_VIDEO) != 0)
-      throw Error(fmt::format("view: cannot open a window: {} (is DISPLAY set?)", SDL_GetError()));
+    sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
+    if (sdl().Init(SDL_INIT_VIDEO) != 0)
+      throw Error(fmt::format("view: cannot open a window: {} (is DISPLAY set?)", sdl().GetError()));
   }
-  ~SdlSession() { SDL_Quit(); }
+  ~SdlSession() { sdl().Quit(); }
   SdlSession(const SdlSession&) = delete;
   SdlSession& operator=(const SdlSession&) = delete;
 };
 struct WindowDeleter {
-  void operator()(SDL_Window* w) const { SDL_DestroyWindow(w); }
+  void operator()(SDL_Window* w) const { sdl().DestroyWindow(w); }
 };
 struct RendererDeleter {
-  void operator()(SDL_Renderer* r) const { SDL_DestroyRenderer(r); }
+  void operator()(SDL_Renderer* r) const { sdl().DestroyRenderer(r); }
 };
 struct TextureDeleter {
-  void operator()(SDL_Texture* t) const { SDL_DestroyTexture(t); }
+  void operator()(SDL_Texture* t) const { sdl().DestroyTexture(t); }
 };
 
 class Viewer {
@@ -92,16 +93,16 @@ class Viewer {
         scene_(std::make_shared<const Scene>(std::move(scene))),
         home_(Orbit::from_camera(camera)),
         orbit_(home_),
-        frame_event_(SDL_RegisterEvents(1)),
+        frame_event_(sdl().RegisterEvents(1)),
         worker_([this] { wake(); }) {
-    window_.reset(SDL_CreateWindow("raycast view", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, width,
+    window_.reset(sdl().CreateWindow("raycast view", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, width,
                                    height, SDL_WINDOW_SHOWN));
-    if (!window_) throw Error(fmt::format("view: cannot open a window: {}", SDL_GetError()));
-    renderer_.reset(SDL_CreateRenderer(window_.get(), -1, 0));
-    if (!renderer_) renderer_.reset(SDL_CreateRenderer(window_.get(), -1, SDL_RENDERER_SOFTWARE));
-    if (!renderer_) throw Error(fmt::format("view: cannot draw in the window: {}", SDL_GetError()));
+    if (!window_) throw Error(fmt::format("view: cannot open a window: {}", sdl().GetError()));
+    renderer_.reset(sdl().CreateRenderer(window_.get(), -1, 0));
+    if (!renderer_) renderer_.reset(sdl().CreateRenderer(window_.get(), -1, SDL_RENDERER_SOFTWARE));
+    if (!renderer_) throw Error(fmt::format("view: cannot draw in the window: {}", sdl().GetError()));
     // Reduced-size frames are blown up to the window with nearest neighbour: blocky, but honest.
-    SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "nearest");
+    sdl().SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "nearest");
     watch_stamp(stamp_);
     update_title();
   }
@@ -112,9 +113,9 @@ class Viewer {
     while (!quit_ && !g_interrupted) {
       SDL_Event e;
       // The timeout keeps the file watch and the refinement going when idle.
-      if (SDL_WaitEventTimeout(&e, 25) != 0) {
+      if (sdl().WaitEventTimeout(&e, 25) != 0) {
         handle(e);
-        while (SDL_PollEvent(&e) != 0) handle(e);
+        while (sdl().PollEvent(&e) != 0) handle(e);
       }
       if (view_changed_) new_view();
       collect();
@@ -183,7 +184,7 @@ class Viewer {
   void wake() {
     SDL_Event e{};
     e.type = frame_event_;
-    SDL_PushEvent(&e);  // thread-safe: the worker only wakes the loop
+    sdl().PushEvent(&e);  // thread-safe: the worker only wakes the loop
   }
 
   void submit(int level) {
@@ -233,8 +234,8 @@ class Viewer {
   const ViewFrame& wait_for(uint64_t generation, int level) {
     for (;;) {
       SDL_Event e;
-      if (SDL_WaitEventTimeout(&e, 10) != 0 && e.type == SDL_QUIT) g_interrupted = true;
-      while (SDL_PollEvent(&e) != 0)
+      if (sdl().WaitEventTimeout(&e, 10) != 0 && e.type == SDL_QUIT) g_interrupted = true;
+      while (sdl().PollEvent(&e) != 0)
         if (e.type == SDL_QUIT) g_interrupted = true;
       if (g_interrupted) throw Error("interrupted");
       std::optional<ViewFrame> f = worker_.take();
@@ -250,31 +251,31 @@ class Viewer {
 
   void upload(const ViewFrame& f) {
     if (f.width != texture_w_ || f.height != texture_h_) {
-      texture_.reset(SDL_CreateTexture(renderer_.get(), SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING,
+      texture_.reset(sdl().CreateTexture(renderer_.get(), SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING,
                                        f.width, f.height));
-      if (!texture_) throw Error(fmt::format("view: cannot make a texture: {}", SDL_GetError()));
+      if (!texture_) throw Error(fmt::format("view: cannot make a texture: {}", sdl().GetError()));
       texture_w_ = f.width;
       texture_h_ = f.height;
     }
-    SDL_UpdateTexture(texture_.get(), nullptr, f.rgb.data(), f.width * 3);
+    sdl().UpdateTexture(texture_.get(), nullptr, f.rgb.data(), f.width * 3);
     redraw_ = true;
   }
 
   void present() {
     redraw_ = false;
-    SDL_SetRenderDrawColor(renderer_.get(), 0, 0, 0, 255);
-    SDL_RenderClear(renderer_.get());
-    if (texture_) SDL_RenderCopy(renderer_.get(), texture_.get(), nullptr, nullptr);
+    sdl().SetRenderDrawColor(renderer_.get(), 0, 0, 0, 255);
+    sdl().RenderClear(renderer_.get());
+    if (texture_) sdl().RenderCopy(renderer_.get(), texture_.get(), nullptr, nullptr);
     if (!error_.empty()) {
       // SDL has no text: the message is in the title and on stderr; the
       // red border says the picture is the last model that loaded.
       const int b = 6;
       const SDL_Rect bars[4] = {
           {0, 0, width_, b}, {0, height_ - b, width_, b}, {0, 0, b, height_}, {width_ - b, 0, b, height_}};
-      SDL_SetRenderDrawColor(renderer_.get(), 230, 20, 20, 255);
-      SDL_RenderFillRects(renderer_.get(), bars, 4);
+      sdl().SetRenderDrawColor(renderer_.get(), 230, 20, 20, 255);
+      sdl().RenderFillRects(renderer_.get(), bars, 4);
     }
-    SDL_RenderPresent(renderer_.get());
+    sdl().RenderPresent(renderer_.get());
   }
 
   void update_title() {
@@ -284,7 +285,7 @@ class Viewer {
                                   : fmt::format("raycast view: error: {}", error_);
     if (title != title_) {
       title_ = title;
-      SDL_SetWindowTitle(window_.get(), title_.c_str());
+      sdl().SetWindowTitle(window_.get(), title_.c_str());
     }
   }
 
@@ -408,7 +409,7 @@ class Viewer {
         // A few pixels of slack so that a click is not a tiny drag.
         if (!dragging_ && std::abs(e.motion.x - press_x_) + std::abs(e.motion.y - press_y_) <= 3) break;
         dragging_ = true;
-        const bool pan = (e.motion.state & SDL_BUTTON_LMASK) == 0 || (SDL_GetModState() & KMOD_SHIFT) != 0;
+        const bool pan = (e.motion.state & SDL_BUTTON_LMASK) == 0 || (sdl().GetModState() & KMOD_SHIFT) != 0;
         if (pan)
           orbit_.pan(e.motion.xrel, e.motion.yrel, height_);
         else

@@ -91,6 +91,7 @@ struct Tracer {
   CsgEvaluator eval;
   SpanList spans;
   uint64_t rays = 0;
+  uint64_t primary_rays = 0;  // camera rays (per thread: a shared counter would bounce between cores)
 
   // Per light, the solid that blocked the last shadow ray: neighbouring
   // points are usually shadowed by the same one.
@@ -281,8 +282,10 @@ class Renderer {
       }
     });
     if (cancelled()) throw Error("interrupted");
-    for (const Tracer& t : tracers) r.rays += t.rays;
-    r.primary_rays = primary_rays_.load();
+    for (const Tracer& t : tracers) {
+      r.rays += t.rays;
+      r.primary_rays += t.primary_rays;
+    }
     fill_maps(r);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
@@ -378,7 +381,7 @@ class Renderer {
         break;
       }
     }
-    primary_rays_ += n;
+    t.primary_rays += n;
     store(r, i, c);
   }
 
@@ -444,7 +447,7 @@ class Renderer {
     const size_t i = static_cast<size_t>(y) * options_.width + x;
     // The centre sample keeps a share: it is a ray already paid for.
     store(r, i, (v * 4 + center_color_[i]) / 5);
-    primary_rays_ += n;
+    t.primary_rays += n;
   }
 
   void fill_maps(RenderResult& r) const {
@@ -476,7 +479,6 @@ class Renderer {
   bool keep_centers_ = false;
   std::vector<SampleInfo> center_;  // when keep_centers_
   std::vector<Vec3> center_color_;
-  std::atomic<uint64_t> primary_rays_{0};
   std::atomic<int> tiles_done_{0};
   int total_tiles_ = 1;
   std::mutex progress_mutex_;
