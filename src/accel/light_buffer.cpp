@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "accel/bvh.hpp"  // float_down
 
@@ -55,17 +56,24 @@ void face_range(double q0, double q1, double z0, double z1, double& lo, double& 
   hi += 1e-9 + 1e-12 * std::fabs(hi);
 }
 
-// An item's footprint on one face, in face coordinates.
+// An item's footprint on one face, in face coordinates; for a sphere also
+// its cone, the direction of its centre and its half-angle (angle < 0: not
+// a sphere), and the least cosine between the axis and the centre of a
+// cell it may reach (cos_reach <= 0: every cell of the rectangle).
 struct Footprint {
   uint32_t item;
   int face;
   double u0, u1, v0, v1;
   float near;
+  Vec3 axis;
+  double angle;
+  double cos_reach = -2;
 };
 
 }  // namespace
 
-LightBuffer::LightBuffer(std::span<const Box> boxes, const Vec3& light, double slack)
+LightBuffer::LightBuffer(std::span<const Box> boxes, std::span<const Sphere> spheres, const Vec3& light,
+                         double slack)
     : light_(light), slack_(slack) {
   double scale = std::max({std::fabs(light.x), std::fabs(light.y), std::fabs(light.z)});
   for (const Box& b : boxes)
@@ -89,7 +97,20 @@ LightBuffer::LightBuffer(std::span<const Box> boxes, const Vec3& light, double s
       continue;
     }
     sizes.push_back(length(b.size()) / length(b.center() - light));
-    const float near = float_down(distance_to_box(b, light));
+    float near = float_down(distance_to_box(b, light));
+    // A sphere (widened the same way) that the light is outside: its cone
+    // of directions, and its nearest point.
+    Vec3 axis;
+    double angle = -1;
+    if (!spheres.empty() && spheres[k].radius >= 0) {
+      const Vec3 to = spheres[k].center - light;
+      const double dist = length(to), r = spheres[k].radius + widen;
+      if (dist > r) {
+        axis = to / dist;
+        angle = std::asin(r / dist);
+        near = std::max(near, float_down((dist - r) * (1 - 1e-12)));
+      }
+    }
     for (int f = 0; f < 6; ++f) {
       const int a = f / 2;
       const bool positive = f % 2 == 0;
@@ -97,7 +118,7 @@ LightBuffer::LightBuffer(std::span<const Box> boxes, const Vec3& light, double s
       const double z1 = positive ? b.hi[a] - light[a] : light[a] - b.lo[a];
       if (!(z1 > 0)) continue;  // wholly behind this face
       const int ub = kOther[a][0], vb = kOther[a][1];
-      Footprint p{item, f, 0, 0, 0, 0, near};
+      Footprint p{item, f, 0, 0, 0, 0, near, axis, angle};
       face_range(b.lo[ub] - light[ub], b.hi[ub] - light[ub], z0, z1, p.u0, p.u1);
       face_range(b.lo[vb] - light[vb], b.hi[vb] - light[vb], z0, z1, p.v0, p.v1);
       if (p.u0 > 1 || p.u1 < -1 || p.v0 > 1 || p.v1 < -1) continue;  // outside the face's cone
@@ -105,6 +126,11 @@ LightBuffer::LightBuffer(std::span<const Box> boxes, const Vec3& light, double s
     }
   }
 
+  // Nearest the light first, so that the (stable) counting sort below
+  // leaves every cell's entries in that order.
+  std::sort(prints.begin(), prints.end(), [](const Footprint& x, const Footprint& y) {
+    return x.near < y.near || (x.near == y.near && x.item < y.item);
+  });
   // Cells about as wide as the median item, fewer when the limits say so.
   int n = 1;
   if (!sizes.empty()) {
@@ -140,24 +166,48 @@ LightBuffer::LightBuffer(std::span<const Box> boxes, const Vec3& light, double s
     }
     if ((entries <= max_entries && stored <= kMaxCells) || n == 1) {
       n_ = n;
-      // Counting sort of the entries into their cells.
-      cell_start_.assign(stored + 1, 0);
-      auto each_cell = [&](size_t k, auto&& body) {
-        const Face& face = faces_[static_cast<size_t>(prints[k].face)];
+      // A sphere's cone meets a cell only if the cell's centre is within
+      // the cone's angle plus the cell's own angular radius, which is at
+      // most its half diagonal in face coordinates (projecting the face
+      // plane, at distance 1 or more, onto the unit sphere shortens
+      // distances); the 1e-9 is for rounding.
+      const double cell_radius = std::sqrt(2.0) / n + 1e-9;
+      for (Footprint& p : prints)
+        if (p.angle >= 0) p.cos_reach = std::cos(std::min(p.angle + cell_radius, std::numbers::pi));
+      // The cells each footprint reaches, then a counting sort of the
+      // entries into their cells. A sphere reaches cell (i, j) if the
+      // direction w through its centre has dot(w, axis) >= cos_reach |w|,
+      // squared here (no root); w is (u_i, v_j, ±1) in the face's axes.
+      std::vector<double> centre(static_cast<size_t>(n));
+      for (int i = 0; i < n; ++i) centre[static_cast<size_t>(i)] = (i + 0.5) * 2 / n - 1;
+      std::vector<uint32_t> reached, first_reached(prints.size() + 1, 0);
+      reached.reserve(entries);
+      for (size_t k = 0; k < prints.size(); ++k) {
+        const Footprint& p = prints[k];
+        const Face& face = faces_[static_cast<size_t>(p.face)];
         const Cells& c = cells[k];
+        const int a = p.face / 2;
+        const double wa = (p.face % 2 == 0 ? 1 : -1) * p.axis[a], ub = p.axis[kOther[a][0]],
+                     vb = p.axis[kOther[a][1]], cos2 = p.cos_reach * p.cos_reach;
         for (int j = c.j0; j <= c.j1; ++j)
-          for (int i = c.i0; i <= c.i1; ++i)
-            body(face.first + static_cast<uint32_t>((j - face.j0) * face.w + (i - face.i0)));
-      };
-      for (size_t k = 0; k < prints.size(); ++k) each_cell(k, [&](uint32_t cell) { ++cell_start_[cell + 1]; });
+          for (int i = c.i0; i <= c.i1; ++i) {
+            if (p.cos_reach > 0) {
+              const double u = centre[static_cast<size_t>(i)], v = centre[static_cast<size_t>(j)];
+              const double d = wa + u * ub + v * vb;
+              if (!(d > 0 && d * d >= cos2 * (1 + u * u + v * v))) continue;
+            }
+            reached.push_back(face.first + static_cast<uint32_t>((j - face.j0) * face.w + (i - face.i0)));
+          }
+        first_reached[k + 1] = static_cast<uint32_t>(reached.size());
+      }
+      cell_start_.assign(stored + 1, 0);
+      for (uint32_t cell : reached) ++cell_start_[cell + 1];
       for (size_t c = 0; c < stored; ++c) cell_start_[c + 1] += cell_start_[c];
-      entries_.resize(entries);
+      entries_.resize(reached.size());
       std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
       for (size_t k = 0; k < prints.size(); ++k)
-        each_cell(k, [&](uint32_t cell) { entries_[fill[cell]++] = {prints[k].near, prints[k].item}; });
-      for (size_t c = 0; c < stored; ++c)
-        std::sort(entries_.begin() + cell_start_[c], entries_.begin() + cell_start_[c + 1],
-                  [](const Entry& x, const Entry& y) { return x.near < y.near || (x.near == y.near && x.item < y.item); });
+        for (uint32_t r = first_reached[k]; r < first_reached[k + 1]; ++r)
+          entries_[fill[reached[r]]++] = {prints[k].near, prints[k].item};
       return;
     }
   }

@@ -42,13 +42,21 @@ class LightBuffer {
   /// Fewer items than this are cheaper to search in the hierarchy.
   static constexpr size_t kMinItems = 64;
 
+  /// An item that is a sphere (radius >= 0), whose cone of directions is
+  /// tighter than its box's footprint; radius < 0 for the others.
+  struct Sphere {
+    Vec3 center;
+    double radius = -1;
+  };
+
   LightBuffer() = default;
   /// The buffer of the light at `light` over the items' world boxes (every
   /// one bounded); `slack` is how far from the light a ray's line may pass
   /// and still be answered (a renderer's offset of shadow-ray origins).
   /// The cells' size follows the items' typical size as seen from the
-  /// light, within fixed limits on cells and entries.
-  LightBuffer(std::span<const Box> boxes, const Vec3& light, double slack);
+  /// light, within fixed limits on cells and entries. `spheres` is empty,
+  /// or says for each item whether it is a sphere (inside its box).
+  LightBuffer(std::span<const Box> boxes, std::span<const Sphere> spheres, const Vec3& light, double slack);
 
   /// The candidates for the ray origin + t·dir, t in [t0, t1], headed for
   /// the light; false when the buffer cannot answer for it (its line misses

@@ -276,9 +276,19 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
 std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack) {
   if (tree.root_items.size() < LightBuffer::kMinItems) return std::nullopt;
   std::vector<Box> boxes;
+  std::vector<LightBuffer::Sphere> spheres(tree.root_items.size());
   boxes.reserve(tree.root_items.size());
-  for (uint32_t node : tree.root_items) boxes.push_back(tree.nodes[node].box);
-  return LightBuffer(boxes, light, slack);
+  for (size_t i = 0; i < tree.root_items.size(); ++i) {
+    boxes.push_back(tree.nodes[tree.root_items[i]].box);
+    // A sphere only moved is tested about the centre -translation (its
+    // compact copy, root_sphere_span).
+    const CsgTree::RootSphere& s = tree.root_spheres[i];
+    if (s.primitive != CsgTree::RootSphere::kNotSphere && s.translation_only) {
+      const auto& m = s.local_from_world.m;
+      spheres[i] = {Vec3{-m[0][3], -m[1][3], -m[2][3]}, s.radius};
+    }
+  }
+  return LightBuffer(boxes, spheres, light, slack);
 }
 
 void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, SpanList& out) {

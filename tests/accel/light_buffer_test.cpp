@@ -47,7 +47,7 @@ TEST(LightBuffer, ListsEveryBoxTheRayMeets) {
   for (const Vec3& light : lights) {
     const std::vector<Box> boxes = boxes_about(rng, light, 400);
     const double slack = 1e-6;
-    const LightBuffer buffer(boxes, light, slack);
+    const LightBuffer buffer(boxes, {}, light, slack);
     EXPECT_GE(buffer.cells_per_side(), 1);
     int answered = 0, met = 0;
     for (int r = 0; r < 3000; ++r) {
@@ -85,7 +85,7 @@ TEST(LightBuffer, RefusesRaysItCannotAnswerFor) {
   const Vec3 light{1, 2, 3};
   const std::vector<Box> boxes = boxes_about(rng, light, 100);
   const double slack = 1e-6;
-  const LightBuffer buffer(boxes, light, slack);
+  const LightBuffer buffer(boxes, {}, light, slack);
   LightBuffer::Cell cell;
   const Vec3 p{-2, 0.5, -1};
   const Vec3 d = normalize(light - p);
