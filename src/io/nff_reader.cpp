@@ -314,6 +314,7 @@ class Parser {
   void sphere() {
     count_objects(1);
     NffSphere s;
+    s.line = line_;
     s.center = vec3("sphere center");
     s.radius = number("sphere radius");
     if (!(s.radius > 0))
@@ -330,6 +331,7 @@ class Parser {
     const uint64_t cone_line = line_;
     count_objects(1);
     NffCone c;
+    c.line = cone_line;
     // NFF.TXT: base and apex on the two lines after "c"; SPD writes all eight
     // numbers on the "c" line. Either layout (or a mix) is read.
     if (at_eol()) need_line(fmt::format("the cone base (the line after 'c' at line {})", cone_line));
@@ -378,6 +380,7 @@ class Parser {
                                  kind, n, room));
     count_objects(static_cast<uint64_t>(n) + 1);
     NffPolygon p;
+    p.line = poly_line;
     p.vertices.reserve(static_cast<size_t>(n));
     if (patch) p.normals.reserve(static_cast<size_t>(n));
     for (int64_t i = 0; i < n; ++i) {

@@ -49,6 +49,7 @@ struct NffSphere {
   Vec3 center;
   double radius = 0;
   uint32_t material = 0;  // index into NffScene::materials
+  uint64_t line = 0;      // where its record starts
 };
 
 /// "c" then "base.x base.y base.z base_radius" and "apex.x apex.y apex.z
@@ -64,6 +65,7 @@ struct NffCone {
   double apex_radius = 0;
   bool inside_only = false;
   uint32_t material = 0;
+  uint64_t line = 0;
 };
 
 /// "p N" then N lines "x y z", or "pp N" then N lines "x y z nx ny nz"
@@ -73,6 +75,7 @@ struct NffPolygon {
   std::vector<Vec3> vertices;
   std::vector<Vec3> normals;
   uint32_t material = 0;
+  uint64_t line = 0;
 };
 
 struct NffScene {

@@ -1706,7 +1706,10 @@ void SceneBuilder::simplify_and_flatten() {
 
 std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name,
                                          const BuildOptions& options) {
-  const scad::Ast ast = scad::parse(text, file_name);
+  return build_scene(scad::parse(text, file_name), options);
+}
+
+std::shared_ptr<Scene::Impl> build_scene(const scad::Ast& ast, const BuildOptions& options) {
   auto impl = std::make_shared<Scene::Impl>();
   SceneBuilder builder(ast, options, *impl);
   builder.build();

@@ -13,6 +13,11 @@
 
 namespace raycast {
 
+namespace scad {
+struct Ast;
+}
+struct NffScene;
+
 struct Scene::Impl {
   CsgTree tree;
   std::vector<PrimitiveInfo> primitive_info;  // parallel to tree.primitives
@@ -35,6 +40,8 @@ struct BuildOptions {
 /// Builds a scene from scene-language text (src/scene/scene_builder.cpp).
 std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::string& file_name,
                                          const BuildOptions& options = {});
+/// The same from the text's syntax tree (what scad::parse makes of it).
+std::shared_ptr<Scene::Impl> build_scene(const scad::Ast& ast, const BuildOptions& options = {});
 
 /// Builds a scene from a .scad file by running openscad (src/scene/openscad_input.cpp);
 /// `defines` are NAME=VALUE, passed on as -D.
@@ -49,6 +56,9 @@ MeshData mesh_with_openscad(const std::string& csg_text, const FileLoc& where, s
 
 /// Builds a scene from NFF text (src/scene/nff_scene.cpp).
 std::shared_ptr<Scene::Impl> build_nff_scene(std::string_view text, const std::string& file_name);
+/// The scene-language tree of a parsed NFF scene, its nodes located at
+/// their NFF records (tests compare it with the text it stands for).
+scad::Ast nff_to_ast(const NffScene& nff, const std::string& file_name);
 
 /// Looks up an SVG/CSS colour name as OpenSCAD's color("name") accepts it
 /// (case-insensitive). Returns false when the name is unknown.

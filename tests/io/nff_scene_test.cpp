@@ -1,5 +1,6 @@
 // NFF files as scenes: solids, surfaces, the view, lights and materials;
 // and the polygon triangulation that surfaces need.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,6 +87,103 @@ TEST(NffScene, ConcavePolygonsAreCoveredExactly) {
   EXPECT_FALSE(scene.first_hit(Ray{{1.5, 1.5, 1}, {0, 0, -1}}).hit);
   EXPECT_TRUE(scene.first_hit(Ray{{0.5, 1.5, 1}, {0, 0, -1}}).hit);
   EXPECT_TRUE(scene.first_hit(Ray{{1.5, 0.5, 1}, {0, 0, -1}}).hit);
+}
+
+// The tree built straight from an NFF scene is the scene text it stands
+// for: the same primitives (transforms and parameters to the bit), in the
+// same order, with the same materials, lights, view and surfaces; and
+// each primitive is located at its NFF record.
+TEST(NffScene, TreeIsTheSceneTextItStandsFor) {
+  const std::string nff =
+      "v\nfrom 1 -4 2.5\nat 0 0 0.1\nup 0 0 1\nangle 40\nhither 0.01\nresolution 64 64\n"
+      "b 0.1 0.2 0.3\n"
+      "l 3 4 5\n"
+      "l -2 1 6 0.5 0.25 1\n"
+      "f 1 0.5 0.25 0.6 0.4 7.5 0.1 1.33\n"
+      "s 0.1 0.2 0.3 0.75\n"
+      "s -1 0 0.5 0.125\n"
+      "p 3\n-3 -3 -1\n3 -3 -1\n0 3 -1\n"
+      "f 0.2 0.9 0.4 1.5 0 0 0 0\n"
+      "c\n0 0 1 0.3\n0.5 0.25 2 0.1\n"
+      "p 4\n4 4 0\n5 4 0\n5 5 0\n4 5 0\n"
+      "s 2 2 2 0.5\n";
+  const std::string text =
+      "background(color = [0.1, 0.2, 0.3]);\n"
+      "camera(eye = [1, -4, 2.5], center = [0, 0, 0.1], up = [0, 0, 1], fov = 40);\n"
+      "light(position = [3, 4, 5], color = [1, 1, 1], intensity = 0.7071067811865475);\n"
+      "light(position = [-2, 1, 6], color = [0.5, 0.25, 1], intensity = 0.7071067811865475);\n"
+      "material(color = [1, 0.5, 0.25], ambient = 0, diffuse = 0.6, specular = 0.4, shininess = 7.5,"
+      " reflect = 0.4, transmit = 0.1, ior = 1.33) {\n"
+      "  translate([0.1, 0.2, 0.3]) sphere(r = 0.75);\n"
+      "  translate([-1, 0, 0.5]) sphere(r = 0.125);\n"
+      "  polyhedron(points = [[-3, -3, -1], [3, -3, -1], [0, 3, -1]], faces = [[0, 1, 2]], surface = true);\n"
+      "}\n"
+      "material(color = [0.2, 0.9, 0.4], ambient = 0, diffuse = 1, specular = 0, shininess = 0, reflect = 0,"
+      " transmit = 0, ior = 1) {\n"
+      "  translate([2, 2, 2]) sphere(r = 0.5);\n"
+      "  multmatrix(m = [[M]]) cylinder(h = H, r1 = 0.3, r2 = 0.1);\n"
+      "  polyhedron(points = [[4, 4, 0], [5, 4, 0], [5, 5, 0], [4, 5, 0]], faces = [[0, 1, 2, 3]], surface = true);\n"
+      "}\n";
+  // The cone's frame, as the NFF scene makes it: z from base to apex.
+  const Vec3 base{0, 0, 1}, apex{0.5, 0.25, 2};
+  const double h = length(apex - base);
+  const Vec3 z = (apex - base) / h;
+  const Vec3 x = normalize(cross(Vec3{1, 0, 0}, z)), y = cross(z, x);
+  std::string scad = text;
+  scad.replace(scad.find("[M]"), 3,
+               fmt::format("[{}, {}, {}, 0], [{}, {}, {}, 0], [{}, {}, {}, 1]", x.x, y.x, z.x, x.y, y.y, z.y, x.z,
+                           y.z, z.z));
+  scad.replace(scad.find("H,"), 1, fmt::format("{}", h));
+  const auto from_nff = build_nff_scene(nff, "t.nff");
+  const auto from_text = build_scene(scad, "t.csg");
+  const CsgTree& a = from_nff->tree;
+  const CsgTree& b = from_text->tree;
+  ASSERT_EQ(a.primitives.size(), b.primitives.size());
+  for (size_t i = 0; i < a.primitives.size(); ++i) {
+    const Primitive &p = a.primitives[i], &q = b.primitives[i];
+    EXPECT_EQ(p.type, q.type) << i;
+    EXPECT_EQ(p.material, q.material) << i;
+    EXPECT_EQ(p.surface, q.surface) << i;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) {
+        EXPECT_EQ(p.xf.world_from_local.m[r][c], q.xf.world_from_local.m[r][c]) << i;
+        EXPECT_EQ(p.xf.local_from_world.m[r][c], q.xf.local_from_world.m[r][c]) << i;
+      }
+    for (int k = 0; k < 10; ++k) EXPECT_EQ(p.p[k], q.p[k]) << i;
+    EXPECT_EQ(from_nff->primitive_info[i].path, from_text->primitive_info[i].path) << i;
+  }
+  ASSERT_EQ(a.meshes.size(), b.meshes.size());
+  for (size_t m = 0; m < a.meshes.size(); ++m) EXPECT_EQ(a.meshes[m].vertices(), b.meshes[m].vertices());
+  ASSERT_EQ(from_nff->materials.size(), from_text->materials.size());
+  for (size_t m = 0; m < from_nff->materials.size(); ++m) {
+    const Material &p = from_nff->materials[m], &q = from_text->materials[m];
+    EXPECT_EQ(p.color.r, q.color.r);
+    EXPECT_EQ(p.color.g, q.color.g);
+    EXPECT_EQ(p.diffuse, q.diffuse);
+    EXPECT_EQ(p.specular, q.specular);
+    EXPECT_EQ(p.shininess, q.shininess);
+    EXPECT_EQ(p.reflect, q.reflect);
+    EXPECT_EQ(p.transmit, q.transmit);
+    EXPECT_EQ(p.ior, q.ior);
+  }
+  ASSERT_EQ(from_nff->lights.size(), 2u);
+  ASSERT_EQ(from_text->lights.size(), 2u);
+  for (size_t l = 0; l < 2; ++l) {
+    EXPECT_EQ(from_nff->lights[l].position, from_text->lights[l].position);
+    EXPECT_EQ(from_nff->lights[l].color.b, from_text->lights[l].color.b);
+    EXPECT_EQ(from_nff->lights[l].intensity, from_text->lights[l].intensity);
+  }
+  EXPECT_EQ(from_nff->camera.eye, from_text->camera.eye);
+  EXPECT_EQ(from_nff->camera.fov, from_text->camera.fov);
+  EXPECT_EQ(from_nff->background.g, from_text->background.g);
+  // Located at their records: the spheres at lines 12, 13 and 27, the
+  // polygons at 14 and 22, the cone at 19.
+  std::vector<int> lines;
+  for (const PrimitiveInfo& info : from_nff->primitive_info) {
+    EXPECT_EQ(info.loc.file, "t.nff");
+    lines.push_back(info.loc.line);
+  }
+  EXPECT_EQ(lines, (std::vector<int>{12, 13, 14, 27, 19, 22}));
 }
 
 TEST(NffScene, ErrorsNameTheFileAndMassRefusesSurfaces) {
