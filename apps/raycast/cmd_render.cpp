@@ -1,9 +1,11 @@
 // raycast render: shaded pictures, with depth, normal and id maps.
 #include <fmt/format.h>
+#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <raycast/render.hpp>
 
@@ -54,6 +56,10 @@ void run_render(const RenderCliOptions& opt) {
   ro.want_normals = !opt.normals.empty();
   ro.want_ids = !opt.ids.empty();
 
+  // --threads holds for the whole command: loading (the BVH builds) and
+  // writing (the PNG's compression) as well as the render.
+  std::optional<tbb::global_control> limit;
+  if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, opt.threads);
   const Scene scene = load_scene(opt.scene);
   ro.camera = choose_camera(scene, static_cast<double>(ro.width) / ro.height, camera_flags);
 

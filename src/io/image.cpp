@@ -3,7 +3,9 @@
 #include <fcntl.h>
 #include <png.h>
 #include <sys/stat.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <array>
@@ -186,6 +188,80 @@ bool read_png_rows(PngState* s, png_bytep* rows) {
   return true;
 }
 
+// zlib level for 8-bit pictures (see write_png_rows).
+constexpr int kPngLevel = 3;
+// Pictures with more image data than this are compressed in parallel.
+constexpr std::size_t kParallelDeflateBytes = std::size_t{1} << 19;
+
+// The image data of an 8-bit picture (every row unfiltered: filter byte 0)
+// as one zlib stream, compressed in parallel as pigz does: the rows are cut
+// into runs of about 256 KB, each deflated on its own, primed with the
+// 32 KB before it (so the ratio hardly changes) and ended with a sync
+// flush, the last with the final block; the pieces joined make one deflate
+// stream, under zlib's header and the Adler-32 of the whole, combined from
+// the runs' (RFC 1950, 1951). Empty when zlib fails.
+std::vector<uint8_t> deflate_rows(png_bytep* rows, std::size_t height, std::size_t row_bytes) {
+  const std::size_t line = row_bytes + 1;
+  const std::size_t runs = std::clamp<std::size_t>(height * line / (std::size_t{256} << 10), 1, height);
+  std::vector<std::vector<uint8_t>> parts(runs);
+  std::vector<uLong> adlers(runs);
+  std::atomic<bool> failed{false};
+  tbb::parallel_for(std::size_t{0}, runs, [&](std::size_t k) {
+    const std::size_t y0 = height * k / runs, y1 = height * (k + 1) / runs;
+    z_stream z{};
+    if (deflateInit2(&z, kPngLevel, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+      failed = true;
+      return;
+    }
+    const Bytef zero = 0;
+    // The window's worth of rows before the run, as the decoder will have
+    // seen them.
+    std::vector<Bytef> dictionary;
+    for (std::size_t y = y0 - std::min(y0, (std::size_t{32768} + line - 1) / line); y < y0; ++y) {
+      dictionary.push_back(zero);
+      dictionary.insert(dictionary.end(), rows[y], rows[y] + row_bytes);
+    }
+    const std::size_t keep = std::min<std::size_t>(dictionary.size(), 32768);
+    bool ok = keep == 0 || deflateSetDictionary(&z, dictionary.data() + dictionary.size() - keep,
+                                                static_cast<uInt>(keep)) == Z_OK;
+    std::vector<uint8_t>& out = parts[k];
+    out.resize(deflateBound(&z, static_cast<uLong>((y1 - y0) * line)) + 64);
+    z.next_out = out.data();
+    z.avail_out = static_cast<uInt>(out.size());
+    uLong adler = adler32(0, nullptr, 0);
+    for (std::size_t y = y0; y < y1 && ok; ++y) {
+      adler = adler32(adler, &zero, 1);
+      adler = adler32(adler, rows[y], static_cast<uInt>(row_bytes));
+      z.next_in = const_cast<Bytef*>(&zero);  // zlib's next_in is not const; it only reads
+      z.avail_in = 1;
+      ok = deflate(&z, Z_NO_FLUSH) == Z_OK;
+      z.next_in = rows[y];
+      z.avail_in = static_cast<uInt>(row_bytes);
+      ok = ok && deflate(&z, Z_NO_FLUSH) == Z_OK && z.avail_in == 0;
+    }
+    const int last = k + 1 == runs ? Z_FINISH : Z_SYNC_FLUSH;
+    ok = ok && deflate(&z, last) == (last == Z_FINISH ? Z_STREAM_END : Z_OK);
+    out.resize(out.size() - z.avail_out);
+    adlers[k] = adler;
+    deflateEnd(&z);
+    if (!ok) failed = true;
+  });
+  if (failed) return {};
+  // CMF 0x78 (deflate, 32 KB window); FLG 0x5E: levels 2 to 5, no
+  // dictionary, and the check that makes CMF·256 + FLG a multiple of 31.
+  std::vector<uint8_t> stream = {0x78, 0x5E};
+  uLong adler = adlers[0];
+  for (std::size_t k = 0; k < runs; ++k) {
+    stream.insert(stream.end(), parts[k].begin(), parts[k].end());
+    if (k > 0) {
+      const std::size_t y0 = height * k / runs, y1 = height * (k + 1) / runs;
+      adler = adler32_combine(adler, adlers[k], static_cast<z_off_t>((y1 - y0) * line));
+    }
+  }
+  for (int shift = 24; shift >= 0; shift -= 8) stream.push_back(static_cast<uint8_t>(adler >> shift));
+  return stream;
+}
+
 bool write_png_rows(PngState* s, png_uint_32 width, png_uint_32 height, int bit_depth, int color_type,
                     png_bytep* rows) {
   if (setjmp(s->jump)) return false;
@@ -207,9 +283,22 @@ bool write_png_rows(PngState* s, png_uint_32 width, png_uint_32 height, int bit_
     // SPD balls-4 25 ms and 814 KB against 65 ms and 831 KB, teapot-12
     // 197 KB against 178 KB (docs/benchmarks.md, third round).
     png_set_filter(s->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-    png_set_compression_level(s->png, 3);
+    png_set_compression_level(s->png, kPngLevel);
   }
   png_write_info(s->png, s->info);
+  const std::size_t row_bytes = png_get_rowbytes(s->png, s->info);
+  if (bit_depth == 8 && static_cast<std::size_t>(height) * row_bytes >= kParallelDeflateBytes) {
+    // A large picture's data compressed on every core, written as IDAT
+    // chunks by libpng (which adds their CRCs), then the end.
+    const std::vector<uint8_t> data = deflate_rows(rows, height, row_bytes);
+    if (data.empty()) png_error(s->png, "zlib failed to compress the image");
+    constexpr std::size_t kChunk = std::size_t{1} << 20;
+    for (std::size_t at = 0; at < data.size(); at += kChunk)
+      png_write_chunk(s->png, reinterpret_cast<png_const_bytep>("IDAT"), data.data() + at,
+                      std::min(kChunk, data.size() - at));
+    png_write_chunk(s->png, reinterpret_cast<png_const_bytep>("IEND"), nullptr, 0);
+    return true;
+  }
   // Samples are native-endian; PNG stores them big-endian. libpng swaps a
   // copy of each row, never the caller's data.
   if (bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(s->png);

@@ -1,4 +1,6 @@
 // Writing a render's colour and maps to files.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -24,7 +26,10 @@ void require_png_or_pfm(const std::string& path, const char* what) {
 
 void write_color_png(const std::string& path, const RenderResult& r) {
   std::vector<uint8_t> bytes(r.color.size());
-  for (size_t i = 0; i < r.color.size(); ++i) bytes[i] = linear_to_srgb8(r.color[i]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, r.color.size(), size_t{1} << 16),
+                    [&](const tbb::blocked_range<size_t>& part) {
+                      for (size_t i = part.begin(); i < part.end(); ++i) bytes[i] = linear_to_srgb8(r.color[i]);
+                    });
   write_png8(path, r.width, r.height, 3, bytes.data());
 }
 

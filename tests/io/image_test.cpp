@@ -187,7 +187,9 @@ TEST(ImageSrgb, CodesAreTheRoundedCurve) {
     const float v = std::bit_cast<float>(bits);
     const double c = code_space(v);
     // Within 1e-4 of a half code the float threshold may round either way.
-    if (std::fabs(c - std::floor(c) - 0.5) > 1e-4) ASSERT_EQ(linear_to_srgb8(v), std::lround(c)) << v;
+    if (std::fabs(c - std::floor(c) - 0.5) > 1e-4) {
+      ASSERT_EQ(linear_to_srgb8(v), std::lround(c)) << v;
+    }
     ++checked;
   }
   EXPECT_GT(checked, 4000000);
@@ -280,6 +282,39 @@ TEST_P(ImagePngChannels, Png8RoundTripIsExact) {
     ASSERT_EQ(got[p * 4 + 3], alpha ? src[channels - 1] : 255) << "pixel " << p;
   }
   EXPECT_EQ(dir.entries(), std::set<std::string>{"round.png"});
+}
+
+// Pictures large enough to be compressed in parallel (runs of rows
+// deflated on their own and joined): the same pixels come back, for smooth
+// and noisy data, and for rows longer than a run.
+TEST_P(ImagePngChannels, LargePng8RoundTripIsExact) {
+  const int channels = GetParam();
+  for (const auto& [w, h] : {std::pair{1100, 500}, std::pair{20000, 12}}) {
+    std::vector<uint8_t> data(static_cast<std::size_t>(w) * h * channels);
+    uint32_t noise = 12345;
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      noise = noise * 1664525u + 1013904223u;
+      const std::size_t y = i / (static_cast<std::size_t>(w) * channels);
+      // Bands of gradient, flat colour and noise, so that runs compress
+      // differently and matches reach back across run boundaries.
+      data[i] = y % 3 == 0 ? static_cast<uint8_t>(noise >> 24)
+                           : static_cast<uint8_t>(y % 3 == 1 ? (i / 5) % 256 : 200);
+    }
+    TempDir dir;
+    const std::string path = dir.file("large.png");
+    write_png8(path, w, h, channels, data.data());
+    const ImageF image = read_png(path);
+    ASSERT_EQ(image.width, w);
+    ASSERT_EQ(image.height, h);
+    const std::vector<int> got = codes8(image);
+    const bool alpha = channels == 2 || channels == 4, gray = channels <= 2;
+    for (std::size_t p = 0; p < static_cast<std::size_t>(w) * h; ++p) {
+      const uint8_t* src = data.data() + p * channels;
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(got[p * 4 + c], src[gray ? 0 : c]) << w << "x" << h << " pixel " << p << " channel " << c;
+      ASSERT_EQ(got[p * 4 + 3], alpha ? src[channels - 1] : 255) << w << "x" << h << " pixel " << p;
+    }
+  }
 }
 
 TEST_P(ImagePngChannels, Png16RoundTripIsExact) {
