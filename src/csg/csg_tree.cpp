@@ -11,17 +11,16 @@ namespace {
 // A root sphere's first span: first_span's sphere case (the same inline
 // sphere_span) on the compact copy, so the result is the same to the bit
 // (RootUnionBvh tests compare it with the span evaluator's).
-bool root_sphere_span(const CsgTree::RootSphere& s, const Vec3& wo, const Vec3& wd, double t0, double t1,
-                      const SpanTolerance& tol, Span& out) {
+bool root_sphere_span(const CsgTree::RootSphere& s, const Mat4& local_from_world, const Vec3& wo,
+                      const Vec3& wd, double t0, double t1, const SpanTolerance& tol, Span& out) {
   if (s.translation_only) {
     // 1·x + 0·y + 0·z + t is x + t (up to the sign of a zero, which no
     // result depends on), and 1·dx + 0·dy + 0·dz is dx.
-    const auto& m = s.local_from_world.m;
-    const Vec3 o{wo.x + m[0][3], wo.y + m[1][3], wo.z + m[2][3]};
+    const Vec3 o{wo.x + s.translation.x, wo.y + s.translation.y, wo.z + s.translation.z};
     return sphere_span(s.radius, s.primitive, o, wd, t0, t1, out) && SpanList::long_enough(out, tol);
   }
-  const Vec3 o = s.local_from_world.point(wo);
-  const Vec3 d = s.local_from_world.direction(wd);
+  const Vec3 o = local_from_world.point(wo);
+  const Vec3 d = local_from_world.direction(wd);
   return sphere_span(s.radius, s.primitive, o, d, t0, t1, out) && SpanList::long_enough(out, tol);
 }
 
@@ -220,6 +219,7 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
   tree.root_wide.clear();
   tree.root_items.clear();
   tree.root_spheres.clear();
+  tree.root_sphere_frames.clear();
   tree.root_unbounded.clear();
   std::vector<uint32_t> kids;
   std::vector<Box> boxes;
@@ -247,13 +247,15 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
       tree.root_wide = collapse_to_wide(bvh);
       for (uint32_t i : bvh.order) tree.root_items.push_back(kids[i]);
       tree.root_spheres.resize(tree.root_items.size());
+      tree.root_sphere_frames.resize(tree.root_items.size());
       for (size_t i = 0; i < tree.root_items.size(); ++i) {
         const CsgNode& child = tree.nodes[tree.root_items[i]];
         if (child.kind != CsgKind::kPrimitive) continue;
         const Primitive& prim = tree.primitives[child.primitive];
         if (prim.type != PrimitiveType::kSphere) continue;
-        tree.root_spheres[i].local_from_world = prim.xf.local_from_world;
+        tree.root_sphere_frames[i] = prim.xf.local_from_world;
         const auto& m = prim.xf.local_from_world.m;
+        tree.root_spheres[i].translation = {m[0][3], m[1][3], m[2][3]};
         tree.root_spheres[i].translation_only = m[0][0] == 1 && m[0][1] == 0 && m[0][2] == 0 &&
                                                 m[1][0] == 0 && m[1][1] == 1 && m[1][2] == 0 &&
                                                 m[2][0] == 0 && m[2][1] == 0 && m[2][2] == 1;
@@ -283,10 +285,8 @@ std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& lig
     // A sphere only moved is tested about the centre -translation (its
     // compact copy, root_sphere_span).
     const CsgTree::RootSphere& s = tree.root_spheres[i];
-    if (s.primitive != CsgTree::RootSphere::kNotSphere && s.translation_only) {
-      const auto& m = s.local_from_world.m;
-      spheres[i] = {Vec3{-m[0][3], -m[1][3], -m[2][3]}, s.radius};
-    }
+    if (s.primitive != CsgTree::RootSphere::kNotSphere && s.translation_only)
+      spheres[i] = {-s.translation, s.radius};
   }
   return LightBuffer(boxes, spheres, light, slack);
 }
@@ -532,7 +532,9 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
   auto consider = [&](uint32_t child, uint32_t item = kNoChild) {
     Span s;
     if (item != kNoChild && tree.root_spheres[item].primitive != CsgTree::RootSphere::kNotSphere) {
-      if (!root_sphere_span(tree.root_spheres[item], ray.origin, ray.dir, t0, limit, tol, s)) return;
+      if (!root_sphere_span(tree.root_spheres[item], tree.root_sphere_frames[item], ray.origin, ray.dir, t0,
+                            limit, tol, s))
+        return;
     } else if (!child_first_span(tree, child, ray, slabs, t0, limit, tol, s)) {
       return;
     }

@@ -47,11 +47,14 @@ struct CsgTree {
   std::vector<WideNode> root_wide;
   std::vector<uint32_t> root_items;
   // Beside root_items: the children that are bare spheres (an SPD
-  // sphereflake has thousands) in two cache lines each, in leaf order, for
-  // the first-hit traversal; primitive == kNotSphere for the others.
-  struct alignas(64) RootSphere {
+  // sphereflake has thousands) in 40 bytes each, in leaf order, for the
+  // first-hit traversal and the light buffers (7,381 of them fit in a core's
+  // L2 cache); primitive == kNotSphere for the others. A sphere that is not
+  // only moved is tested through its whole local_from_world, beside it in
+  // root_sphere_frames.
+  struct RootSphere {
     static constexpr uint32_t kNotSphere = 0xffffffffu;
-    Mat4 local_from_world;
+    Vec3 translation;  // local_from_world's translation: the local origin is world + translation
     double radius = 0;
     uint32_t primitive = kNotSphere;
     // local_from_world's linear part is the identity (an NFF or OpenSCAD
@@ -60,6 +63,7 @@ struct CsgTree {
     bool translation_only = false;
   };
   std::vector<RootSphere> root_spheres;
+  std::vector<Mat4> root_sphere_frames;
   std::vector<uint32_t> root_unbounded;
   // Open meshes (an NFF scene's polygons, a terrain): surfaces with no
   // inside, outside the CSG tree. first_hit and any_hit see them; spans do not.
