@@ -73,8 +73,8 @@ struct Footprint {
 }  // namespace
 
 LightBuffer::LightBuffer(std::span<const Box> boxes, std::span<const Sphere> spheres, const Vec3& light,
-                         double slack)
-    : light_(light), slack_(slack) {
+                         double slack, Rays rays)
+    : light_(light), slack_(slack), rays_(rays) {
   double scale = std::max({std::fabs(light.x), std::fabs(light.y), std::fabs(light.z)});
   for (const Box& b : boxes)
     scale = std::max({scale, std::fabs(b.lo.x), std::fabs(b.lo.y), std::fabs(b.lo.z), std::fabs(b.hi.x),
@@ -215,14 +215,29 @@ LightBuffer::LightBuffer(std::span<const Box> boxes, std::span<const Sphere> sph
 
 bool LightBuffer::lookup(const Vec3& origin, const Vec3& dir, double t0, double t1, Cell& out) const {
   const double dd = dot(dir, dir);
-  // Where the line comes nearest the light, and how near.
-  const double closest = dot(light_ - origin, dir) / dd;
-  const Vec3 miss = origin + closest * dir - light_;
-  if (!(dot(miss, miss) <= slack_ * slack_)) return false;  // also NaN
   const double len = std::sqrt(dd);
-  if (!((t1 - closest) * len <= slack_)) return false;  // runs past the light
-  // The ray arrives at the light along -dir: that direction's cell.
-  const Vec3 w = -dir;
+  Vec3 w;  // the direction from the point along which the ray's points lie
+  if (rays_ == Rays::kToward) {
+    // Where the line comes nearest the light, and how near.
+    const double closest = dot(light_ - origin, dir) / dd;
+    const Vec3 miss = origin + closest * dir - light_;
+    if (!(dot(miss, miss) <= slack_ * slack_)) return false;  // also NaN
+    if (!((t1 - closest) * len <= slack_)) return false;     // runs past the light
+    w = -dir;
+    // Every point of the ray lies within this of the light (the miss, plus
+    // the way from t0 to the nearest point, plus what lies past it).
+    out.reach_fixed = std::max(closest - t0, 0.0) * len * (1 + 1e-12) + 2 * slack_;
+    out.reach_per_t = 0;
+  } else {
+    // Its points are origin + t·dir, within the miss plus t·|dir| of the
+    // point, and off the exact ray from the point along dir by the miss.
+    const Vec3 miss = origin - light_;
+    if (!(dot(miss, miss) <= slack_ * slack_) || !(t0 >= 0) || !(dd > 0) || !std::isfinite(dd)) return false;
+    w = dir;
+    out.reach_fixed = 2 * slack_;
+    out.reach_per_t = len * (1 + 1e-12);
+  }
+  // The cell of that direction.
   const double ax = std::fabs(w.x), ay = std::fabs(w.y), az = std::fabs(w.z);
   const int a = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
   const Face& face = faces_[static_cast<size_t>(2 * a + (w[a] < 0 ? 1 : 0))];
@@ -231,9 +246,6 @@ bool LightBuffer::lookup(const Vec3& origin, const Vec3& dir, double t0, double 
   const int j = cell_of(w[kOther[a][1]] * inv, n_) - face.j0;
   out.around = around_;
   out.entries = {};
-  // Every point of the ray lies within this of the light (the miss, plus
-  // the way from t0 to the nearest point, plus what lies past it).
-  out.reach = std::max(closest - t0, 0.0) * len * (1 + 1e-12) + 2 * slack_;
   if (i < 0 || i >= face.w || j < 0 || j >= face.h) return true;
   const size_t cell = face.first + static_cast<size_t>(j) * static_cast<size_t>(face.w) + static_cast<size_t>(i);
   out.entries = std::span<const Entry>(entries_).subspan(cell_start_[cell], cell_start_[cell + 1] - cell_start_[cell]);

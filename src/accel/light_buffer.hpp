@@ -3,6 +3,10 @@
 // light whose cells list the items that a shadow ray toward the light can
 // meet when it arrives from that cell's directions, nearest the light first.
 // A shadow ray then tests a handful of items instead of walking a hierarchy.
+// The same cube around a pinhole camera's eye serves its camera rays, which
+// leave the point (the item buffer of Weghorst, Hooper & Greenberg 1984,
+// "Improved Computational Methods for Ray Tracing", ACM TOG 3(1), kept as
+// lists of candidates instead of one item per pixel).
 //
 // The lists are conservative: an item is in a cell when its world box,
 // widened by the buffer's slack, projects onto the cell. A ray is answered
@@ -30,14 +34,21 @@ class LightBuffer {
     float near;
     uint32_t item;
   };
-  /// What a shadow ray has to test: the items around the light (whose box
-  /// reaches within the slack of it), then its cell's entries up to `reach`
-  /// (the entries are sorted by `near`; the rest lie beyond the ray).
+  /// What a ray has to test: the items around the point (whose box
+  /// reaches within the slack of it), then its cell's entries while their
+  /// `near` is within reach(t1) of the point for a search up to t1 (the
+  /// entries are sorted by `near`; the rest lie beyond the ray).
   struct Cell {
     std::span<const uint32_t> around;
     std::span<const Entry> entries;
-    double reach = 0;
+    double reach_fixed = 0;  // toward the point: how far the ray's points are from it, whatever t1
+    double reach_per_t = 0;  // from the point: t1 times this plus reach_fixed
+    double reach(double t1) const { return reach_per_t > 0 ? t1 * reach_per_t + reach_fixed : reach_fixed; }
   };
+
+  /// Whether the rays the buffer answers arrive at its point (shadow rays
+  /// toward a light) or leave it (a pinhole camera's rays from its eye).
+  enum class Rays { kToward, kFrom };
 
   /// Fewer items than this are cheaper to search in the hierarchy.
   static constexpr size_t kMinItems = 64;
@@ -56,12 +67,14 @@ class LightBuffer {
   /// The cells' size follows the items' typical size as seen from the
   /// light, within fixed limits on cells and entries. `spheres` is empty,
   /// or says for each item whether it is a sphere (inside its box).
-  LightBuffer(std::span<const Box> boxes, std::span<const Sphere> spheres, const Vec3& light, double slack);
+  LightBuffer(std::span<const Box> boxes, std::span<const Sphere> spheres, const Vec3& light, double slack,
+              Rays rays = Rays::kToward);
 
-  /// The candidates for the ray origin + t·dir, t in [t0, t1], headed for
-  /// the light; false when the buffer cannot answer for it (its line misses
-  /// the light by more than the slack, or it runs past the light, or its
-  /// numbers are not finite).
+  /// The candidates for the ray origin + t·dir, t in [t0, t1]; false when
+  /// the buffer cannot answer for it. kToward: the ray heads for the point,
+  /// its line passing within the slack of it, and stops short of it.
+  /// kFrom: the ray starts within the slack of the point, t0 >= 0. And
+  /// its numbers are finite.
   bool lookup(const Vec3& origin, const Vec3& dir, double t0, double t1, Cell& out) const;
 
   int cells_per_side() const { return n_; }
@@ -78,6 +91,7 @@ class LightBuffer {
   };
   Vec3 light_;
   double slack_ = 0;
+  Rays rays_ = Rays::kToward;
   int n_ = 0;
   std::array<Face, 6> faces_{};
   std::vector<uint32_t> cell_start_;  // per stored cell, then one past the last: ranges of entries_

@@ -275,7 +275,8 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
   }
 }
 
-std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack) {
+std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack,
+                                           LightBuffer::Rays rays) {
   if (tree.root_items.size() < LightBuffer::kMinItems) return std::nullopt;
   std::vector<Box> boxes;
   std::vector<LightBuffer::Sphere> spheres(tree.root_items.size());
@@ -288,7 +289,7 @@ std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& lig
     if (s.primitive != CsgTree::RootSphere::kNotSphere && s.translation_only)
       spheres[i] = {-s.translation, s.radius};
   }
-  return LightBuffer(boxes, spheres, light, slack);
+  return LightBuffer(boxes, spheres, light, slack, rays);
 }
 
 void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, SpanList& out) {
@@ -437,13 +438,13 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
   }
 }
 
-bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
+bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit, const LightBuffer* eye) {
   // One set-up of the ray for every traversal below (the wide ray's when
   // one first needs it).
   const RaySlabs slabs(ray.origin, ray.dir);
   LazyWideRay wray;
   Span surface;
-  if (tree.surfaces.empty()) return solid_first_hit(tree, ray, slabs, wray, hit);
+  if (tree.surfaces.empty()) return solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye);
   if (!tree.nodes.empty()) {
     // The solids first when the ray meets their box before the surfaces'
     // (a ray onto a sphereflake over its ground polygon): then the surfaces
@@ -453,7 +454,7 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
     double s0 = ray.t_min, s1 = ray.t_max, f0 = ray.t_min, f1 = ray.t_max;
     const bool solid_box = clip_to_box(tree.nodes[0].box, slabs, s0, s1);
     if (solid_box && (!clip_to_box(tree.surface_box, slabs, f0, f1) || s0 < f0)) {
-      if (!solid_first_hit(tree, ray, slabs, wray, hit))
+      if (!solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye))
         return surface_hit(tree, ray, slabs, wray, false, hit);
       RayD before = ray;
       before.t_max = hit.t_in;
@@ -462,7 +463,7 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
     }
   }
   if (!surface_hit(tree, ray, slabs, wray, false, surface))
-    return solid_first_hit(tree, ray, slabs, wray, hit);
+    return solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye);
   if (tree.nodes.empty()) {
     hit = surface;
     return true;
@@ -474,7 +475,7 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit) {
   const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   RayD before = ray;
   before.t_max = std::min(ray.t_max, just_past(t, std::max(2 * tol.at(t), 1e-9 * std::fabs(t))));
-  if (solid_first_hit(tree, before, slabs, wray, hit, false, nullptr, &tol) && hit.t_in <= t) return true;
+  if (solid_first_hit(tree, before, slabs, wray, hit, false, nullptr, &tol, eye) && hit.t_in <= t) return true;
   hit = surface;
   return true;
 }
@@ -567,18 +568,19 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
     if (stop(child)) return true;
   }
   LightBuffer::Cell cell;
-  if (any_only && light && light->lookup(ray.origin, ray.dir, t0, t1, cell)) {
-    // The items that can lie on the ray, by the same tests as below.
+  if (light && light->lookup(ray.origin, ray.dir, t0, t1, cell)) {
+    // The items that can lie on the ray, by the same tests as below, up to
+    // where the search goes (a first hit's limit shrinks as it is found).
     for (uint32_t i : cell.around) {
       consider(tree.root_items[i], i);
       if (stop(kOccluderItem | i)) return true;
     }
     for (const LightBuffer::Entry& entry : cell.entries) {
-      if (entry.near > cell.reach) break;  // and so are the rest
+      if (entry.near > cell.reach(limit)) break;  // and so are the rest
       consider(tree.root_items[entry.item], entry.item);
       if (stop(kOccluderItem | entry.item)) return true;
     }
-    return false;
+    return found;
   }
   // Nearest first from a fixed stack; an entry is a node, or a leaf's run of
   // items (first | kLeaf, count), with the distance at which its box starts.

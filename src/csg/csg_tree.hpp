@@ -118,8 +118,10 @@ void build_surface_bvh(CsgTree& tree);
 /// The light buffer of a point light at `light` over the root union's
 /// bounded children (CsgTree::root_items), for CsgEvaluator::any_hit;
 /// nullopt when the root union has too few for it to pay. `slack` is how
-/// far from the light a shadow ray's line may pass (LightBuffer).
-std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack);
+/// far from the light a shadow ray's line may pass (LightBuffer). With
+/// Rays::kFrom, the same about a pinhole camera's eye, for its rays.
+std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack,
+                                           LightBuffer::Rays rays = LightBuffer::Rays::kToward);
 
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
 /// origin's magnitude, in units of t.
@@ -170,7 +172,10 @@ class CsgEvaluator {
   /// comes first. Returns false on a miss. hit.t_in may equal ray.t_min with
   /// hit.in = kNone when the ray starts inside the solid; hit.t_out is not
   /// meaningful.
-  bool first_hit(const CsgTree& tree, const RayD& ray, Span& hit);
+  /// `eye` (may be null): a light buffer of rays leaving the ray's origin
+  /// (LightBuffer::Rays::kFrom), whose cell's items are tested instead of
+  /// the hierarchy when it can answer for the ray.
+  bool first_hit(const CsgTree& tree, const RayD& ray, Span& hit, const LightBuffer* eye = nullptr);
   /// Whether the ray meets the solid at all within [t_min, t_max] (a shadow
   /// ray's question): stops at the first child of a root union that does.
   /// `occluder` (may be null) is a shadow cache (Haines & Greenberg 1986,
@@ -218,7 +223,7 @@ class CsgEvaluator {
                        Span& hit, bool any_only = false, uint32_t* occluder = nullptr,
                        const SpanTolerance* tol = nullptr, const LightBuffer* light = nullptr);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH
-  // (any_only with a light buffer that answers: its cell's items instead).
+  // (with a light buffer that answers for the ray: its cell's items instead).
   bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
                       bool any_only, Span& hit, uint32_t* occluder, const SpanTolerance* tol,
                       const LightBuffer* light);

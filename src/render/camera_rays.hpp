@@ -25,6 +25,9 @@ class CameraRays {
       dir = normalize(forward_ + right_ * sx + up_ * sy);
     }
   }
+  /// Perspective rays all start at the eye; orthographic ones on the image plane.
+  bool orthographic() const { return ortho_; }
+  const Vec3& eye() const { return eye_; }
   const Vec3& forward() const { return forward_; }
   const Vec3& right() const { return right_; }
   const Vec3& up() const { return up_; }

@@ -61,6 +61,8 @@ struct Lighting {
   // Per light, its light buffer for the shadow rays (point lights over a
   // root union of many children; otherwise none).
   std::vector<std::optional<LightBuffer>> buffers;
+  // The same about a pinhole camera's eye, for the camera rays.
+  std::optional<LightBuffer> eye;
 };
 
 // A default rig when the scene has none: a key light from the viewer's upper
@@ -149,7 +151,9 @@ struct Tracer {
   Vec3 trace(const Vec3& o, const Vec3& d, int depth, SampleInfo* info) {
     ++rays;
     Span span;
-    if (!eval.first_hit(scene->tree, RayD{o, d, 0, kInf}, span)) return lighting->background;
+    // Camera rays (depth 0) start at the eye: its buffer answers for them.
+    const LightBuffer* eye = depth == 0 && lighting->eye ? &*lighting->eye : nullptr;
+    if (!eval.first_hit(scene->tree, RayD{o, d, 0, kInf}, span, eye)) return lighting->background;
     if (!span.in.is_surface()) return {0, 0, 0};  // the eye is inside a solid
     const Vec3 p = o + span.t_in * d;
     const Primitive& prim = scene->tree.primitives[span.in.primitive];
@@ -173,7 +177,7 @@ struct Tracer {
       } else {
         l = light.position - p;
         dist = length(l);
-        l = l / dist;
+        l = l * (1 / dist);  // one division, not three
       }
       const double ndl = dot(n, l);
       if (ndl <= 0) continue;
@@ -182,8 +186,11 @@ struct Tracer {
       local += mul(m.diffuse * ndl * base, lc);
       // Blinn-Phong highlight (Blinn 1977): the half vector between the
       // light and the viewer.
-      const double ndh = dot(n, normalize(l - d));
-      if (ndh > 0 && m.specular > 0) local += m.specular * std::pow(ndh, m.shininess) * lc;
+      if (m.specular > 0) {
+        const Vec3 h = l - d;
+        const double ndh = dot(n, h) / length(h);
+        if (ndh > 0) local += m.specular * std::pow(ndh, m.shininess) * lc;
+      }
     }
     if (depth >= options->max_depth || (m.reflect <= 0 && m.transmit <= 0)) return local;
     const double cos_i = -dot(d, n);
@@ -257,13 +264,20 @@ class Renderer {
     // Shadow rays start `offset_` off the surface and aim from the surface
     // point, so their lines pass the light within that.
     lighting_.buffers.assign(lighting_.lights.size(), std::nullopt);
-    if (options_.shadows)
-      arena.execute([&] {
-        tbb::parallel_for(size_t{0}, lighting_.lights.size(), [&](size_t i) {
-          const Light& light = lighting_.lights[i];
-          if (!light.directional) lighting_.buffers[i] = light_buffer_for(scene_.tree, light.position, offset_);
-        });
+    lighting_.eye.reset();
+    arena.execute([&] {
+      // One task per light and one for the eye (its rays start exactly there).
+      tbb::parallel_for(size_t{0}, lighting_.lights.size() + 1, [&](size_t i) {
+        if (i == lighting_.lights.size()) {
+          if (!rays_.orthographic())
+            lighting_.eye = light_buffer_for(scene_.tree, rays_.eye(), offset_, LightBuffer::Rays::kFrom);
+          return;
+        }
+        const Light& light = lighting_.lights[i];
+        if (options_.shadows && !light.directional)
+          lighting_.buffers[i] = light_buffer_for(scene_.tree, light.position, offset_);
       });
+    });
     const bool adaptive = options_.aa == AntiAliasing::kAdaptive;
     total_tiles_ = tiles_x() * tiles_y() * (adaptive ? 2 : 1);
     arena.execute([&] {

@@ -1,6 +1,7 @@
 // The light buffer: every box a shadow ray meets is among its cell's
 // candidates, rays it cannot answer for are refused, and shadow rays give
-// the same answers with it as through the hierarchy.
+// the same answers with it as through the hierarchy; the same about an
+// eye, for rays that leave it, and first hits.
 #include "accel/light_buffer.hpp"
 
 #include <fmt/format.h>
@@ -36,7 +37,7 @@ std::vector<Box> boxes_about(std::mt19937& rng, const Vec3& light, size_t n) {
 bool listed(const LightBuffer::Cell& cell, uint32_t item) {
   if (std::find(cell.around.begin(), cell.around.end(), item) != cell.around.end()) return true;
   for (const LightBuffer::Entry& e : cell.entries)
-    if (e.item == item) return e.near <= cell.reach;
+    if (e.item == item) return e.near <= cell.reach(0);
   return false;
 }
 
@@ -77,6 +78,45 @@ TEST(LightBuffer, ListsEveryBoxTheRayMeets) {
     }
     EXPECT_GT(answered, 2500);
     EXPECT_GT(met, 1000);
+  }
+}
+
+TEST(LightBuffer, FromItsPointListsEveryBoxTheRayMeets) {
+  std::mt19937 rng(32);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Vec3 eyes[] = {{0.5, -0.25, 1}, {3, 2, 9}, {40, -30, 25}, {0, 0, 0}};
+  for (const Vec3& eye : eyes) {
+    const std::vector<Box> boxes = boxes_about(rng, eye, 400);
+    const double slack = 1e-6;
+    const LightBuffer buffer(boxes, {}, eye, slack, LightBuffer::Rays::kFrom);
+    int met = 0;
+    for (int r = 0; r < 3000; ++r) {
+      // Toward a box or anywhere, from the eye or within the slack of it,
+      // to the end or part of the way.
+      const Box& b = boxes[static_cast<size_t>(r) % boxes.size()];
+      const Vec3 target = r % 3 == 0 ? Vec3{8 * u(rng), 8 * u(rng), 8 * u(rng)} : b.center();
+      const Vec3 o = r % 2 ? eye : eye + normalize(Vec3{u(rng), u(rng), u(rng)}) * (slack * std::fabs(u(rng)));
+      const Vec3 d = (target - eye) * (r % 5 == 0 ? 3.0 : 1.0);
+      if (length(d) < 1e-3) continue;  // a box centred on the eye: no direction
+      const double t1 = r % 4 == 0 ? kInf : 2 * std::fabs(u(rng));
+      LightBuffer::Cell cell;
+      ASSERT_TRUE(buffer.lookup(o, d, 0, t1, cell)) << r;
+      const RaySlabs slabs(o, d);
+      for (size_t k = 0; k < boxes.size(); ++k) {
+        double t0 = 0, t_end = t1;
+        if (!clip_to_box(boxes[k], slabs, t0, t_end)) continue;
+        ++met;
+        bool found = std::find(cell.around.begin(), cell.around.end(), k) != cell.around.end();
+        for (const LightBuffer::Entry& e : cell.entries) found |= e.item == k && e.near <= cell.reach(t1);
+        ASSERT_TRUE(found) << fmt::format("eye ({}, {}, {}), ray {}, box {} not listed", eye.x, eye.y, eye.z, r, k);
+      }
+    }
+    EXPECT_GT(met, 3000);
+    // Rays from elsewhere, or from behind the origin, are not its to answer.
+    LightBuffer::Cell cell;
+    EXPECT_FALSE(buffer.lookup(eye + Vec3{0, 10 * slack, 0}, Vec3{1, 0, 0}, 0, kInf, cell));
+    EXPECT_FALSE(buffer.lookup(eye, Vec3{1, 0, 0}, -1, kInf, cell));
+    EXPECT_FALSE(buffer.lookup(eye, Vec3{0, 0, 0}, 0, kInf, cell));
   }
 }
 
@@ -172,6 +212,57 @@ TEST(LightBuffer, ShadowRaysSameAsTheHierarchy) {
     if (&light != &lights[0]) {  // the first is inside a sphere: all dark
       EXPECT_GT(lit, 300);
     }
+  }
+}
+
+// First hits from an eye over a union of spheres of every size (touching
+// pairs for ties), blocks, a difference and a ground polygon: the same
+// surface at the same distance, to the bit, with the eye's buffer as
+// through the hierarchy, for rays to the end and stopped short.
+TEST(LightBuffer, FirstHitsFromTheEyeSameAsTheHierarchy) {
+  std::mt19937 rng(78);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string text = "polyhedron(points = [[-9, -9, -3.5], [9, -9, -3.5], [9, 9, -3.5], [-9, 9, -3.5]], "
+                     "faces = [[0, 1, 2, 3]], surface = true);\n";
+  for (int i = 0; i < 300; ++i) {
+    const Vec3 c{3 * u(rng), 3 * u(rng), 3 * u(rng)};
+    const std::string at = fmt::format("translate([{}, {}, {}]) ", c.x, c.y, c.z);
+    switch (i % 4) {
+      case 0:
+        text += at + fmt::format("sphere({});\n", 0.02 + 0.4 * std::fabs(u(rng)));
+        break;
+      case 1:
+        text += at + fmt::format("rotate([{}, 0, {}]) cube({}, center = true);\n", 90 * u(rng), 90 * u(rng),
+                                 0.1 + 0.3 * std::fabs(u(rng)));
+        break;
+      case 2:
+        text += at + "difference() { sphere(0.3); cube(0.3); }\n";
+        break;
+      default:  // touching twins
+        text += fmt::format("translate([{0}, 0, 4]) sphere(0.5); translate([{1}, 0, 4]) sphere(0.5);\n", i * 0.01,
+                            i * 0.01 + 1);
+    }
+  }
+  const auto scene = build_scene(text, "eye.csg", BuildOptions{true});
+  const CsgTree& tree = scene->tree;
+  const Vec3 eyes[] = {{6, -7, 5}, {0.1, 0.2, 0.3}, {0.5, 0, 4}, {300, 200, -100}};
+  CsgEvaluator eval;
+  for (const Vec3& eye : eyes) {
+    const std::optional<LightBuffer> buffer = light_buffer_for(tree, eye, 1e-9, LightBuffer::Rays::kFrom);
+    ASSERT_TRUE(buffer.has_value());
+    int hits = 0;
+    for (int r = 0; r < 5000; ++r) {
+      const Vec3 target{3.5 * u(rng), 3.5 * u(rng), 3.5 * u(rng)};
+      const RayD ray{eye, r % 3 ? normalize(target - eye) : target - eye, 0, r % 4 == 0 ? 0.6 : kInf};
+      Span a, b;
+      const bool fa = eval.first_hit(tree, ray, a, &*buffer), fb = eval.first_hit(tree, ray, b);
+      ASSERT_EQ(fa, fb) << "ray " << r;
+      if (!fa) continue;
+      ++hits;
+      ASSERT_EQ(a.t_in, b.t_in) << "ray " << r << fmt::format(": {:.17g} vs {:.17g}", a.t_in, b.t_in);
+      ASSERT_EQ(a.in, b.in) << "ray " << r;
+    }
+    EXPECT_GT(hits, 1000);
   }
 }
 
