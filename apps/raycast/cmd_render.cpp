@@ -55,6 +55,7 @@ void run_render(const RenderCliOptions& opt) {
   ro.want_depth = !opt.depth.empty();
   ro.want_normals = !opt.normals.empty();
   ro.want_ids = !opt.ids.empty();
+  ro.srgb8 = true;  // the picture is written as an 8-bit PNG only
 
   // --threads holds for the whole command: loading (the BVH builds) and
   // writing (the PNG's compression) as well as the render.

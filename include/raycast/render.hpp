@@ -30,6 +30,10 @@ struct RenderOptions {
   int threads = 0;  // 0: all cores
   uint64_t seed = 0;
   bool want_depth = false, want_normals = false, want_ids = false;
+  /// Keep the colour only as 8-bit sRGB codes (RenderResult::srgb8), the
+  /// PNG's, converted as pixels finish: a quarter of the memory of linear
+  /// floats (RenderResult::color, then empty).
+  bool srgb8 = false;
   /// Called with the finished fraction (0..1) now and then, from one thread at a time.
   std::function<void(double)> progress;
   /// When set and it becomes true, the render stops within a tile and
@@ -43,6 +47,7 @@ struct RenderOptions {
 struct RenderResult {
   int width = 0, height = 0;
   std::vector<float> color;    // linear RGB, 3 floats per pixel, row 0 at the top
+  std::vector<uint8_t> srgb8;  // instead, with RenderOptions::srgb8: sRGB codes, 3 per pixel
   std::vector<float> depth;    // distance from the eye along the pixel's central ray; +inf: a miss
   std::vector<float> normals;  // world-space unit normal, 3 per pixel; 0,0,0 for a miss
   std::vector<uint32_t> ids;   // primitive index + 1 of the visible surface; 0 for a miss

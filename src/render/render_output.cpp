@@ -25,6 +25,10 @@ void require_png_or_pfm(const std::string& path, const char* what) {
 }  // namespace
 
 void write_color_png(const std::string& path, const RenderResult& r) {
+  if (!r.srgb8.empty()) {
+    write_png8(path, r.width, r.height, 3, r.srgb8.data());
+    return;
+  }
   std::vector<uint8_t> bytes(r.color.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, r.color.size(), size_t{1} << 16),
                     [&](const tbb::blocked_range<size_t>& part) {

@@ -15,6 +15,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "io/image.hpp"
 #include "raycast/render.hpp"
 #include "render/camera_rays.hpp"
 #include "render/texture.hpp"
@@ -242,7 +243,10 @@ class Renderer {
     r.width = w;
     r.height = h;
     r.camera = camera_;
-    r.color.assign(static_cast<size_t>(w) * h * 3, 0.0f);
+    if (options_.srgb8)
+      r.srgb8.assign(static_cast<size_t>(w) * h * 3, 0);
+    else
+      r.color.assign(static_cast<size_t>(w) * h * 3, 0.0f);
     // What the centre samples saw is kept only for adaptive AA and the maps
     // (64 bytes a pixel, filled on one thread: 64 MB at 1024x1024).
     keep_centers_ = options_.aa == AntiAliasing::kAdaptive || options_.want_depth || options_.want_normals ||
@@ -400,9 +404,12 @@ class Renderer {
   }
 
   static void store(RenderResult& r, size_t i, const Vec3& c) {
-    r.color[3 * i] = static_cast<float>(c.x);
-    r.color[3 * i + 1] = static_cast<float>(c.y);
-    r.color[3 * i + 2] = static_cast<float>(c.z);
+    const float f[3] = {static_cast<float>(c.x), static_cast<float>(c.y), static_cast<float>(c.z)};
+    if (!r.srgb8.empty()) {
+      for (int k = 0; k < 3; ++k) r.srgb8[3 * i + k] = linear_to_srgb8(f[k]);
+      return;
+    }
+    for (int k = 0; k < 3; ++k) r.color[3 * i + k] = f[k];
   }
 
   // Adaptive AA refines a pixel whose centre sample sees another surface

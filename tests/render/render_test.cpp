@@ -115,6 +115,26 @@ TEST(Render, SameResultWithOneAndTwoThreads) {
   }
 }
 
+// Keeping only 8-bit sRGB codes gives the codes of the linear colour, for
+// one ray a pixel and for each anti-aliasing mode.
+TEST(Render, Srgb8IsTheColourEncoded) {
+  const Scene scene = Scene::load_file(RAYCAST_SOURCE_DIR "/examples/ujoint.csg");
+  for (AntiAliasing aa : {AntiAliasing::kNone, AntiAliasing::kGrid, AntiAliasing::kAdaptive}) {
+    RenderOptions o;
+    o.width = 80;
+    o.height = 60;
+    o.aa = aa;
+    const RenderResult linear = render(scene, o);
+    o.srgb8 = true;
+    const RenderResult codes = render(scene, o);
+    EXPECT_TRUE(codes.color.empty());
+    ASSERT_EQ(codes.srgb8.size(), linear.color.size());
+    for (size_t i = 0; i < linear.color.size(); ++i)
+      ASSERT_EQ(codes.srgb8[i], linear_to_srgb8(linear.color[i])) << "sample " << i;
+    EXPECT_EQ(codes.rays, linear.rays);
+  }
+}
+
 TEST(Render, AdaptiveCastsExtraRaysOnlyAtEdges) {
   const Scene scene = Scene::from_string("sphere(1);");
   RenderOptions o;
