@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -61,7 +62,10 @@ void run_render(const RenderCliOptions& opt) {
   // writing (the PNG's compression) as well as the render.
   std::optional<tbb::global_control> limit;
   if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, opt.threads);
+  using Clock = std::chrono::steady_clock;
+  const auto load_start = Clock::now();
   const Scene scene = load_scene(opt.scene);
+  const double load_s = std::chrono::duration<double>(Clock::now() - load_start).count();
   ro.camera = choose_camera(scene, static_cast<double>(ro.width) / ro.height, camera_flags);
 
   const bool progress_bar = !opt.quiet && !opt.json && isatty(2);
@@ -74,7 +78,9 @@ void run_render(const RenderCliOptions& opt) {
   if (progress_bar) fmt::print(stderr, "\r{:<50}\r", "");
 
   const std::string output = opt.output.empty() ? default_output(opt.scene, ".png", "out.png") : opt.output;
+  const auto write_start = Clock::now();
   write_color_png(output, result);
+  const double write_s = std::chrono::duration<double>(Clock::now() - write_start).count();
   double depth_scale = 0;
   if (!opt.depth.empty()) depth_scale = write_depth(opt.depth, result);
   if (!opt.normals.empty()) write_normals(opt.normals, result);
@@ -92,6 +98,7 @@ void run_render(const RenderCliOptions& opt) {
     fmt::print(stderr, "raycast: {}x{} in {:.3f} s: {} rays ({} primary), {:.2f} Mrays/s -> {}\n",
                result.width, result.height, result.seconds, result.rays, result.primary_rays, rate / 1e6,
                output);
+    fmt::print(stderr, "raycast: scene loaded in {:.3f} s, picture written in {:.3f} s\n", load_s, write_s);
     if (!opt.depth.empty() && depth_scale != 1)
       fmt::print(stderr, "raycast: depth PNG: distance = code x {:.9g} (0 = no hit)\n", depth_scale);
   }

@@ -321,21 +321,24 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
   if (tree.world_surfaces || tree.world_surface != CsgTree::kNoSurface) {
     // The same triangles and tests as one surface at a time, in one search.
     // A flat box (a ground polygon) is first tested on its own: most shadow
-    // and reflected rays leave it, and so skip the watertight and wide-ray
-    // set-ups.
+    // and reflected rays leave it, and so skip the watertight set-up.
     if (tree.surface_box_flat) {
       double b0 = ray.t_min, b1 = ray.t_max;
       if (!clip_to_box(tree.surface_box, slabs, b0, b1)) return false;
     }
-    if (!lazy_wray) lazy_wray.emplace(slabs.o, slabs.d, slabs.inv);
-    const WideRay& wray = *lazy_wray;
     const bool merged = tree.world_surfaces.has_value();
     const Mesh& all = merged ? *tree.world_surfaces : tree.meshes[tree.primitives[tree.world_surface].mesh];
     const detail::WatertightRay wt(ray.origin, ray.dir, slabs.inv);
-    if (any_only) return all.any_crossing(wt, wray, ray.t_min, ray.t_max);
     double t;
     uint32_t triangle;
-    if (!all.closest_crossing(wt, wray, ray.t_min, ray.t_max, t, triangle)) return false;
+    if (all.small()) {  // a ground polygon: its few triangles, no boxes
+      if (any_only) return all.small_any_crossing(wt, ray.t_min, ray.t_max);
+      if (!all.small_closest_crossing(wt, ray.t_min, ray.t_max, t, triangle)) return false;
+    } else {
+      if (!lazy_wray) lazy_wray.emplace(slabs.o, slabs.d, slabs.inv);
+      if (any_only) return all.any_crossing(wt, *lazy_wray, ray.t_min, ray.t_max);
+      if (!all.closest_crossing(wt, *lazy_wray, ray.t_min, ray.t_max, t, triangle)) return false;
+    }
     const CsgTree::SurfaceTriangle s = merged ? tree.world_surface_triangles[all.face_of(triangle)]
                                               : CsgTree::SurfaceTriangle{tree.world_surface, triangle};
     hit = Span{t, t, {s.primitive, s.triangle}, {s.primitive, s.triangle}};

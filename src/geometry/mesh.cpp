@@ -89,6 +89,13 @@ bool Mesh::any_crossing(const detail::WatertightRay& wray, const WideRay& wide, 
   return nearest_crossing<true>(wray, wide, t0, t1, t, triangle);
 }
 
+inline bool Mesh::crossed_before(const detail::WatertightRay& wray, uint32_t i, double t0, double t1, bool found,
+                                 double t, uint32_t triangle, double& ti) const {
+  const auto& c = corners_[i].v;
+  return wray.intersect(c[0], c[1], c[2], ti) && ti >= t0 && ti <= t1 &&
+         (!found || ti < t || (ti == t && (ties_by_face_ ? face_of_[i] < face_of_[triangle] : i < triangle)));
+}
+
 template <bool kAny>
 bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
                             double& t, uint32_t& triangle) const {
@@ -103,11 +110,8 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
     if (e.child & WideNode::kLeaf) {
       const uint32_t first = e.child & ~WideNode::kLeaf;
       for (uint32_t i = first; i < first + e.count; ++i) {
-        const auto& c = corners_[i].v;
         double ti;
-        if (wray.intersect(c[0], c[1], c[2], ti) && ti >= t0 && ti <= t1 &&
-            (!found || ti < t ||
-             (ti == t && (ties_by_face_ ? face_of_[i] < face_of_[triangle] : i < triangle)))) {
+        if (crossed_before(wray, i, t0, t1, found, t, triangle, ti)) {
           if constexpr (kAny) return true;
           t = ti;
           t1 = ti;
@@ -130,6 +134,27 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
       e = stack[--top];
     } while (e.tnear > t1f);
   }
+}
+
+bool Mesh::small_closest_crossing(const detail::WatertightRay& wray, double t0, double t1, double& t,
+                                  uint32_t& triangle) const {
+  bool found = false;
+  for (uint32_t i = 0; i < corners_.size(); ++i) {
+    double ti;
+    if (!crossed_before(wray, i, t0, t1, found, t, triangle, ti)) continue;
+    t = t1 = ti;
+    triangle = i;
+    found = true;
+  }
+  return found;
+}
+
+bool Mesh::small_any_crossing(const detail::WatertightRay& wray, double t0, double t1) const {
+  for (uint32_t i = 0; i < corners_.size(); ++i) {
+    double ti;
+    if (crossed_before(wray, i, t0, t1, false, 0, 0, ti)) return true;
+  }
+  return false;
 }
 
 namespace detail {

@@ -55,11 +55,25 @@ class Mesh {
   /// question): stops at the first one found.
   bool any_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1) const;
 
+  /// Meshes of at most this many triangles (a ground polygon) are searched
+  /// triangle by triangle, without the box tests and so without a WideRay
+  /// (small_closest_crossing, small_any_crossing): the same answers.
+  static constexpr size_t kSmall = 8;
+  bool small() const { return corners_.size() <= kSmall; }
+  bool small_closest_crossing(const detail::WatertightRay& wray, double t0, double t1, double& t,
+                              uint32_t& triangle) const;
+  bool small_any_crossing(const detail::WatertightRay& wray, double t0, double t1) const;
+
  private:
   void build();
   template <bool kAny>
   bool nearest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
                         double& t, uint32_t& triangle) const;
+  // Whether triangle i (leaf order) is crossed in [t0, t1] before the
+  // nearest so far (found: at t, by `triangle`); on a tie the lower face
+  // (ties_by_face_) or triangle wins, whatever the order of the search.
+  bool crossed_before(const detail::WatertightRay& wray, uint32_t i, double t0, double t1, bool found,
+                      double t, uint32_t triangle, double& ti) const;
 
   std::vector<Vec3> vertices_;
   std::vector<std::array<uint32_t, 3>> triangles_;

@@ -613,6 +613,41 @@ TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
   EXPECT_GT(hits, 1000);
 }
 
+// A small world surface (a ground of at most Mesh::kSmall triangles) is
+// searched triangle by triangle without box tests: the same hits as the
+// plain path, through its shared edges and corners too, flat and bent, and
+// any_hit agrees.
+TEST(Surfaces, SmallWorldSurfaceSameFirstHitsAsThePlainPath) {
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const bool flat : {true, false}) {
+    std::string points, faces;
+    const int n = 2;  // 2 x 2 squares, 8 triangles
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i)
+        points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", 3 * (i - 1), 3 * (j - 1),
+                              flat ? -0.5 : 0.4 * u(rng));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int a = j * (n + 1) + i;
+        faces += fmt::format("{}[{}, {}, {}], [{}, {}, {}]", faces.empty() ? "" : ", ", a, a + 1, a + n + 2, a,
+                             a + n + 2, a + n + 1);
+      }
+    const std::string text = fmt::format("polyhedron(points = [{}], faces = [{}], surface = true);\n", points, faces);
+    const auto with = build_scene(text, "s.csg", BuildOptions{true});
+    const auto without = build_scene(text, "s.csg", BuildOptions{false});
+    ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);
+    ASSERT_TRUE(with->tree.meshes[with->tree.primitives[with->tree.world_surface].mesh].small());
+    const int hits = expect_same_surface_hits(*with, *without, 4000, [&](int r) {
+      const Vec3 o{8 * u(rng), 8 * u(rng), 4 * u(rng)};
+      // Grid points and edges as targets.
+      const Vec3 target{3 * std::round(u(rng)), r % 2 ? 3 * std::round(u(rng)) : 3 * u(rng), flat ? -0.5 : 0.0};
+      return RayD{o, target - o, 0, r % 3 == 0 ? 0.7 : kInf};
+    });
+    EXPECT_GT(hits, 1000);
+  }
+}
+
 // Solids and surfaces together: whichever first_hit searches first (the
 // one whose box the ray meets first), the answer is the nearer of the
 // solids' and the surfaces' own first hits, a solid winning a tie.
