@@ -3,6 +3,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <numeric>
 #include <utility>
@@ -35,7 +36,10 @@ class Builder {
  public:
   Builder(std::span<const Box> boxes, const BvhBuildOptions& options, std::vector<uint32_t>& order)
       : boxes_(boxes), options_(options), order_(order), centres_(boxes.size()) {
-    for (size_t i = 0; i < boxes.size(); ++i) centres_[i] = boxes[i].center();
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      const Vec3 c = boxes[i].center();
+      centres_[i] = {c.x, c.y, c.z};
+    }
   }
 
   // Appends the subtree of order_[begin, end) to `out`, its root first;
@@ -44,7 +48,8 @@ class Builder {
     Box box, cbox;
     for (uint32_t i = begin; i < end; ++i) {
       box.extend(boxes_[order_[i]]);
-      cbox.extend(centres_[order_[i]]);
+      const auto& c = centres_[order_[i]];
+      cbox.extend(Vec3{c[0], c[1], c[2]});
     }
     const auto index = static_cast<uint32_t>(out.size());
     const uint32_t n = end - begin;
@@ -95,23 +100,33 @@ class Builder {
         ++bin_count[b];
         bin_box[b].extend(boxes_[item]);
       }
+      // (An empty bin changes neither the box nor the count, so the areas
+      // are recomputed only after a bin that holds something.)
       double right_area[kBins];
       uint32_t right_count[kBins];
       Box acc;
       uint32_t count = 0;
+      double area = 0;
       for (int b = kBins - 1; b > 0; --b) {
-        acc.extend(bin_box[b]);
-        count += bin_count[b];
-        right_area[b] = count ? half_area(acc) : 0;
+        if (bin_count[b] != 0) {
+          acc.extend(bin_box[b]);
+          count += bin_count[b];
+          area = half_area(acc);
+        }
+        right_area[b] = area;
         right_count[b] = count;
       }
       acc = Box{};
       count = 0;
+      area = 0;
       for (int b = 0; b < kBins - 1; ++b) {  // plane between bin b and b + 1
-        acc.extend(bin_box[b]);
-        count += bin_count[b];
+        if (bin_count[b] != 0) {
+          acc.extend(bin_box[b]);
+          count += bin_count[b];
+          area = half_area(acc);
+        }
         if (count == 0 || right_count[b + 1] == 0) continue;
-        const double cost = half_area(acc) * count + right_area[b + 1] * right_count[b + 1];
+        const double cost = area * count + right_area[b + 1] * right_count[b + 1];
         if (cost < best_cost) {
           best_cost = cost;
           best_axis = a;
@@ -150,7 +165,7 @@ class Builder {
   std::span<const Box> boxes_;
   const BvhBuildOptions& options_;
   std::vector<uint32_t>& order_;
-  std::vector<Vec3> centres_;
+  std::vector<std::array<double, 3>> centres_;  // indexed by axis without Vec3's branches
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -188,6 +189,10 @@ class SceneBuilder {
   }
 
   void build() {
+    // At most one primitive per node: no reallocation (each a copy of
+    // every primitive so far) while they are added.
+    out_.tree.primitives.reserve(ast_.nodes.size());
+    out_.primitive_info.reserve(ast_.nodes.size());
     out_.materials.push_back(Material{});
     out_.textures.push_back(Texture{});
     build_nodes_.push_back({});  // the root: an implicit union of the top-level statements
@@ -1000,17 +1005,25 @@ class SceneBuilder {
 
   // "difference[0]/cube[1]": names and child positions from the root, the
   // last kShown levels only (a path 100,000 levels deep helps nobody).
+  // "name[position]/..." from the top, the last kShown nodes ("…/" before
+  // them when there are more). Called for every primitive: no temporaries.
   std::string node_path(int ast_node) const {
     constexpr int kShown = 8;
-    std::vector<std::string> parts;
-    for (int i = ast_node; i >= 0 && parts.size() <= kShown; i = ast_.nodes[static_cast<size_t>(i)].parent) {
-      const scad::Node& n = ast_.nodes[static_cast<size_t>(i)];
-      const int pos = position_[static_cast<size_t>(i)];
-      parts.push_back(fmt::format("{}[{}]", n.name, pos));
+    int chain[kShown + 1];
+    int depth = 0;
+    for (int i = ast_node; i >= 0 && depth <= kShown; i = ast_.nodes[static_cast<size_t>(i)].parent)
+      chain[depth++] = i;
+    std::string path = depth > kShown ? "…" : "";
+    for (int k = std::min(depth, kShown); k-- > 0;) {
+      const int i = chain[k];
+      if (!path.empty()) path += '/';
+      path += ast_.nodes[static_cast<size_t>(i)].name;
+      char digits[16];
+      const auto end = std::to_chars(digits, digits + sizeof digits, position_[static_cast<size_t>(i)]).ptr;
+      path += '[';
+      path.append(digits, end);
+      path += ']';
     }
-    std::string path = parts.size() > kShown ? "…" : "";
-    for (size_t k = std::min<size_t>(parts.size(), kShown); k-- > 0;)
-      path += (path.empty() ? "" : "/") + parts[k];
     return path;
   }
 
