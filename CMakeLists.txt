@@ -53,7 +53,7 @@ target_link_libraries(raycast_cli PRIVATE raycast raycast_options fmt::fmt nlohm
                                           Threads::Threads ${CMAKE_DL_LIBS})
 # SDL2's headers only: `raycast view` opens the library itself when it needs
 # a window (apps/raycast/sdl_library.hpp), so other commands do not load it.
-target_include_directories(raycast_cli PRIVATE $<TARGET_PROPERTY:SDL2::SDL2,INTERFACE_INCLUDE_DIRECTORIES>)
+target_include_directories(raycast_cli SYSTEM PRIVATE $<TARGET_PROPERTY:SDL2::SDL2,INTERFACE_INCLUDE_DIRECTORIES>)
 if(TARGET CLI11::CLI11)
   target_link_libraries(raycast_cli PRIVATE CLI11::CLI11)
 endif()

@@ -43,13 +43,14 @@ void tune_allocator() {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest: big blocks from the heap too
   mallopt(M_TOP_PAD, static_cast<int>(kPad));
   mallopt(M_TRIM_THRESHOLD, static_cast<int>(kPad));
-  const auto old_top = reinterpret_cast<uintptr_t>(sbrk(0));
+  char* const old_top = static_cast<char*>(sbrk(0));
   void* volatile block = malloc(1 << 20);  // grows the heap, by the padding, now
   free(block);
-  const auto top = reinterpret_cast<uintptr_t>(sbrk(0));
-  const uintptr_t start = (old_top + kHugePage - 1) & ~(kHugePage - 1);
+  char* const top = static_cast<char*>(sbrk(0));
+  // From the first 2 MiB boundary in the new part of the heap.
+  char* const start = old_top + (kHugePage - reinterpret_cast<uintptr_t>(old_top) % kHugePage) % kHugePage;
   // A hint: where the kernel has no huge pages to give, nothing changes.
-  if (top > start) madvise(reinterpret_cast<void*>(start), top - start, MADV_HUGEPAGE);
+  if (top > start) madvise(start, static_cast<size_t>(top - start), MADV_HUGEPAGE);
 }
 }  // namespace
 

@@ -240,7 +240,7 @@ bool LightBuffer::lookup(const Vec3& origin, const Vec3& dir, double t0, double 
   // The cell of that direction.
   const double ax = std::fabs(w.x), ay = std::fabs(w.y), az = std::fabs(w.z);
   const int a = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
-  const Face& face = faces_[static_cast<size_t>(2 * a + (w[a] < 0 ? 1 : 0))];
+  const Face& face = faces_[2 * static_cast<size_t>(a) + (w[a] < 0 ? 1 : 0)];
   const double inv = 1 / std::fabs(w[a]);
   const int i = cell_of(w[kOther[a][0]] * inv, n_) - face.i0;
   const int j = cell_of(w[kOther[a][1]] * inv, n_) - face.j0;

@@ -100,6 +100,8 @@ template <bool kAny>
 bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wide, double t0, double t1,
                             double& t, uint32_t& triangle) const {
   if (nodes_.empty()) return false;
+  t = t1;  // (read only once found)
+  triangle = 0;
   const float t0f = float_down(t0);
   float t1f = float_up(t1);  // never below t1: boxes are pruned against it
   WideStackEntry stack[3 * kMaxBvhDepth + 1];
@@ -139,6 +141,8 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
 bool Mesh::small_closest_crossing(const detail::WatertightRay& wray, double t0, double t1, double& t,
                                   uint32_t& triangle) const {
   bool found = false;
+  t = t1;  // (read only once found)
+  triangle = 0;
   for (uint32_t i = 0; i < corners_.size(); ++i) {
     double ti;
     if (!crossed_before(wray, i, t0, t1, found, t, triangle, ti)) continue;

@@ -217,7 +217,8 @@ std::vector<uint8_t> deflate_rows(png_bytep* rows, std::size_t height, std::size
     // The window's worth of rows before the run, as the decoder will have
     // seen them.
     std::vector<Bytef> dictionary;
-    for (std::size_t y = y0 - std::min(y0, (std::size_t{32768} + line - 1) / line); y < y0; ++y) {
+    const std::size_t primer = y0 - std::min(y0, (std::size_t{32768} + line - 1) / line);
+    for (std::size_t y = primer; y < y0; ++y) {
       dictionary.push_back(zero);
       dictionary.insert(dictionary.end(), rows[y], rows[y] + row_bytes);
     }

@@ -1009,7 +1009,7 @@ class SceneBuilder {
   // them when there are more). Called for every primitive: no temporaries.
   std::string node_path(int ast_node) const {
     constexpr int kShown = 8;
-    int chain[kShown + 1];
+    int chain[kShown + 1] = {};
     int depth = 0;
     for (int i = ast_node; i >= 0 && depth <= kShown; i = ast_.nodes[static_cast<size_t>(i)].parent)
       chain[depth++] = i;
