@@ -34,6 +34,10 @@ struct RenderOptions {
   /// PNG's, converted as pixels finish: a quarter of the memory of linear
   /// floats (RenderResult::color, then empty).
   bool srgb8 = false;
+  /// Shadow rays toward point lights and a pinhole camera's rays answered
+  /// through light buffers where the scene has many solids (the same
+  /// picture either way: off only to compare).
+  bool light_buffers = true;
   /// Called with the finished fraction (0..1) now and then, from one thread at a time.
   std::function<void(double)> progress;
   /// When set and it becomes true, the render stops within a tile and

@@ -60,10 +60,13 @@ struct Lighting {
   std::vector<Light> lights;
   Vec3 background;
   // Per light, its light buffer for the shadow rays (point lights over a
-  // root union of many children; otherwise none).
+  // root union of many children; otherwise none), and the same about a
+  // pinhole camera's eye for the camera rays.
   std::vector<std::optional<LightBuffer>> buffers;
-  // The same about a pinhole camera's eye, for the camera rays.
   std::optional<LightBuffer> eye;
+
+  const LightBuffer* light_buffer(size_t light) const { return buffers[light] ? &*buffers[light] : nullptr; }
+  const LightBuffer* eye_buffer() const { return eye ? &*eye : nullptr; }
 };
 
 // A default rig when the scene has none: a key light from the viewer's upper
@@ -103,8 +106,7 @@ struct Tracer {
   bool occluded(size_t light, const Vec3& o, const Vec3& d, double t_max) {
     ++rays;
     if (occluder.size() <= light) occluder.resize(light + 1, CsgEvaluator::kNoOccluder);
-    const std::optional<LightBuffer>& buffer = lighting->buffers[light];
-    return eval.any_hit(scene->tree, RayD{o, d, 0, t_max}, &occluder[light], buffer ? &*buffer : nullptr);
+    return eval.any_hit(scene->tree, RayD{o, d, 0, t_max}, &occluder[light], lighting->light_buffer(light));
   }
 
   Vec3 surface_color(const Primitive& prim, const Material& m, uint32_t face, const Vec3& p) {
@@ -153,7 +155,7 @@ struct Tracer {
     ++rays;
     Span span;
     // Camera rays (depth 0) start at the eye: its buffer answers for them.
-    const LightBuffer* eye = depth == 0 && lighting->eye ? &*lighting->eye : nullptr;
+    const LightBuffer* eye = depth == 0 ? lighting->eye_buffer() : nullptr;
     if (!eval.first_hit(scene->tree, RayD{o, d, 0, kInf}, span, eye)) return lighting->background;
     if (!span.in.is_surface()) return {0, 0, 0};  // the eye is inside a solid
     const Vec3 p = o + span.t_in * d;
@@ -267,21 +269,21 @@ class Renderer {
     });
     // Shadow rays start `offset_` off the surface and aim from the surface
     // point, so their lines pass the light within that.
-    lighting_.buffers.assign(lighting_.lights.size(), std::nullopt);
+    const size_t lights = lighting_.lights.size();
+    lighting_.buffers.assign(lights, std::nullopt);
     lighting_.eye.reset();
-    arena.execute([&] {
-      // One task per light and one for the eye (its rays start exactly there).
-      tbb::parallel_for(size_t{0}, lighting_.lights.size() + 1, [&](size_t i) {
-        if (i == lighting_.lights.size()) {
-          if (!rays_.orthographic())
-            lighting_.eye = light_buffer_for(scene_.tree, rays_.eye(), offset_, LightBuffer::Rays::kFrom);
-          return;
-        }
-        const Light& light = lighting_.lights[i];
-        if (options_.shadows && !light.directional)
-          lighting_.buffers[i] = light_buffer_for(scene_.tree, light.position, offset_);
+    if (options_.light_buffers)
+      arena.execute([&] {
+        // One task per light and one for the eye (its rays start exactly there).
+        tbb::parallel_for(size_t{0}, lights + 1, [&](size_t i) {
+          if (i == lights) {
+            if (!rays_.orthographic())
+              lighting_.eye = light_buffer_for(scene_.tree, rays_.eye(), offset_, LightBuffer::Rays::kFrom);
+          } else if (options_.shadows && !lighting_.lights[i].directional) {
+            lighting_.buffers[i] = light_buffer_for(scene_.tree, lighting_.lights[i].position, offset_);
+          }
+        });
       });
-    });
     const bool adaptive = options_.aa == AntiAliasing::kAdaptive;
     total_tiles_ = tiles_x() * tiles_y() * (adaptive ? 2 : 1);
     arena.execute([&] {

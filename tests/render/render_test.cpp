@@ -1,5 +1,6 @@
 // Shaded pictures against analytic truth: the cosine law, shadows,
 // determinism across thread counts, anti-aliasing ray counts.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -132,6 +133,38 @@ TEST(Render, Srgb8IsTheColourEncoded) {
     for (size_t i = 0; i < linear.color.size(); ++i)
       ASSERT_EQ(codes.srgb8[i], linear_to_srgb8(linear.color[i])) << "sample " << i;
     EXPECT_EQ(codes.rays, linear.rays);
+  }
+}
+
+// Light buffers (shadow rays toward point lights, camera rays from the
+// eye) change no pixel: a grid of 216 spheres and blocks over a ground,
+// two point lights, reflections, one and two threads, with and without.
+TEST(Render, LightBuffersChangeNoPixel) {
+  std::string text =
+      "light(position = [6, -4, 9]); light(position = [-5, 7, 3], color = [1, 0.8, 0.6]);\n"
+      "camera(eye = [9, -11, 7], center = [0, 0, 0], fov = 40);\n"
+      "polyhedron(points = [[-9, -9, -2], [9, -9, -2], [9, 9, -2], [-9, 9, -2]], faces = [[0, 1, 2, 3]], "
+      "surface = true);\n"
+      "material(reflect = 0.4) {\n";
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      for (int k = 0; k < 6; ++k)
+        text += fmt::format("  translate([{}, {}, {}]) {}\n", i - 2.5, j - 2.5, k - 2.5,
+                            (i + j + k) % 3 ? fmt::format("sphere({});", 0.3 + 0.02 * k) : "cube(0.45, center = true);");
+  text += "}\n";
+  const Scene scene = Scene::from_string(text, "grid.csg");
+  RenderOptions o;
+  o.width = 96;
+  o.height = 72;
+  o.max_depth = 3;
+  o.light_buffers = false;
+  const RenderResult reference = render(scene, o);
+  o.light_buffers = true;
+  for (int threads : {1, 2}) {
+    o.threads = threads;
+    const RenderResult with = render(scene, o);
+    EXPECT_EQ(with.color, reference.color) << threads << " threads";
+    EXPECT_EQ(with.rays, reference.rays);
   }
 }
 
