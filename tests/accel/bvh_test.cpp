@@ -583,23 +583,30 @@ TEST(Surfaces, MergedWorldSurfacesSameFirstHitsAsTestingEach) {
   EXPECT_GT(ties, 50);
 }
 
-// A single surface in the world frame (a terrain) is searched without the
-// per-surface set-up: the same hits as the plain path.
-TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
-  std::mt19937 rng(13);
-  std::uniform_real_distribution<double> u(-1, 1);
+// A polyhedron over an n x n grid of squares `step` apart, centred on the
+// origin, two triangles a square, heights from `height`; `extra` is added
+// to its arguments.
+std::string grid_polyhedron(int n, double step, const std::function<double()>& height, const std::string& extra) {
   std::string points, faces;
-  const int n = 12;
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i)
-      points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", i - n / 2, j - n / 2, u(rng));
+      points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", step * (i - n / 2), step * (j - n / 2),
+                            height());
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int a = j * (n + 1) + i;
       faces += fmt::format("{}[{}, {}, {}], [{}, {}, {}]", faces.empty() ? "" : ", ", a, a + 1, a + n + 2, a,
                            a + n + 2, a + n + 1);
     }
-  const std::string text = fmt::format("polyhedron(points = [{}], faces = [{}]);\n", points, faces);
+  return fmt::format("polyhedron(points = [{}], faces = [{}]{});\n", points, faces, extra);
+}
+
+// A single surface in the world frame (a terrain) is searched without the
+// per-surface set-up: the same hits as the plain path.
+TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::string text = grid_polyhedron(12, 1, [&] { return u(rng); }, "");
   const auto with = build_scene(text, "s.csg", BuildOptions{true});
   const auto without = build_scene(text, "s.csg", BuildOptions{false});
   ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);
@@ -621,19 +628,8 @@ TEST(Surfaces, SmallWorldSurfaceSameFirstHitsAsThePlainPath) {
   std::mt19937 rng(15);
   std::uniform_real_distribution<double> u(-1, 1);
   for (const bool flat : {true, false}) {
-    std::string points, faces;
-    const int n = 2;  // 2 x 2 squares, 8 triangles
-    for (int j = 0; j <= n; ++j)
-      for (int i = 0; i <= n; ++i)
-        points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", 3 * (i - 1), 3 * (j - 1),
-                              flat ? -0.5 : 0.4 * u(rng));
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const int a = j * (n + 1) + i;
-        faces += fmt::format("{}[{}, {}, {}], [{}, {}, {}]", faces.empty() ? "" : ", ", a, a + 1, a + n + 2, a,
-                             a + n + 2, a + n + 1);
-      }
-    const std::string text = fmt::format("polyhedron(points = [{}], faces = [{}], surface = true);\n", points, faces);
+    // 2 x 2 squares, 8 triangles.
+    const std::string text = grid_polyhedron(2, 3, [&] { return flat ? -0.5 : 0.4 * u(rng); }, ", surface = true");
     const auto with = build_scene(text, "s.csg", BuildOptions{true});
     const auto without = build_scene(text, "s.csg", BuildOptions{false});
     ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);

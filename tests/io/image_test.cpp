@@ -260,14 +260,10 @@ TEST(ImageF, ZeroFilledAndIndexed) {
 
 class ImagePngChannels : public ::testing::TestWithParam<int> {};
 
-TEST_P(ImagePngChannels, Png8RoundTripIsExact) {
-  const int channels = GetParam(), w = 17, h = 5;
-  std::vector<uint8_t> data(static_cast<std::size_t>(w * h * channels));
-  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<uint8_t>((i * 37 + i / 7) % 256);
-  data[0] = 0;
-  data[1] = 255;
-  TempDir dir;
-  const std::string path = dir.file("round.png");
+// Writes w x h pixels of `channels` 8-bit samples to `path` and checks that
+// reading them back gives the same codes (grey spread to RGB, opaque alpha
+// added where there was none).
+void expect_png8_round_trip(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& data) {
   write_png8(path, w, h, channels, data.data());
   const ImageF image = read_png(path);
   ASSERT_EQ(image.width, w);
@@ -275,12 +271,22 @@ TEST_P(ImagePngChannels, Png8RoundTripIsExact) {
   ASSERT_EQ(image.channels, 4);
   const std::vector<int> got = codes8(image);
   const bool alpha = channels == 2 || channels == 4, gray = channels <= 2;
-  for (int p = 0; p < w * h; ++p) {
+  for (std::size_t p = 0; p < static_cast<std::size_t>(w) * h; ++p) {
     const uint8_t* src = data.data() + p * channels;
     for (int c = 0; c < 3; ++c)
-      ASSERT_EQ(got[p * 4 + c], src[gray ? 0 : c]) << "pixel " << p << " channel " << c;
-    ASSERT_EQ(got[p * 4 + 3], alpha ? src[channels - 1] : 255) << "pixel " << p;
+      ASSERT_EQ(got[p * 4 + c], src[gray ? 0 : c]) << w << "x" << h << " pixel " << p << " channel " << c;
+    ASSERT_EQ(got[p * 4 + 3], alpha ? src[channels - 1] : 255) << w << "x" << h << " pixel " << p;
   }
+}
+
+TEST_P(ImagePngChannels, Png8RoundTripIsExact) {
+  const int channels = GetParam(), w = 17, h = 5;
+  std::vector<uint8_t> data(static_cast<std::size_t>(w * h * channels));
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<uint8_t>((i * 37 + i / 7) % 256);
+  data[0] = 0;
+  data[1] = 255;
+  TempDir dir;
+  expect_png8_round_trip(dir.file("round.png"), w, h, channels, data);
   EXPECT_EQ(dir.entries(), std::set<std::string>{"round.png"});
 }
 
@@ -301,19 +307,7 @@ TEST_P(ImagePngChannels, LargePng8RoundTripIsExact) {
                            : static_cast<uint8_t>(y % 3 == 1 ? (i / 5) % 256 : 200);
     }
     TempDir dir;
-    const std::string path = dir.file("large.png");
-    write_png8(path, w, h, channels, data.data());
-    const ImageF image = read_png(path);
-    ASSERT_EQ(image.width, w);
-    ASSERT_EQ(image.height, h);
-    const std::vector<int> got = codes8(image);
-    const bool alpha = channels == 2 || channels == 4, gray = channels <= 2;
-    for (std::size_t p = 0; p < static_cast<std::size_t>(w) * h; ++p) {
-      const uint8_t* src = data.data() + p * channels;
-      for (int c = 0; c < 3; ++c)
-        ASSERT_EQ(got[p * 4 + c], src[gray ? 0 : c]) << w << "x" << h << " pixel " << p << " channel " << c;
-      ASSERT_EQ(got[p * 4 + 3], alpha ? src[channels - 1] : 255) << w << "x" << h << " pixel " << p;
-    }
+    expect_png8_round_trip(dir.file("large.png"), w, h, channels, data);
   }
 }
 
