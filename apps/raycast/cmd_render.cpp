@@ -6,8 +6,8 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <raycast/render.hpp>
 
 #include "cli.hpp"

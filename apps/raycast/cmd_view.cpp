@@ -96,7 +96,7 @@ class Viewer {
         frame_event_(sdl().RegisterEvents(1)),
         worker_([this] { wake(); }) {
     window_.reset(sdl().CreateWindow("raycast view", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, width,
-                                   height, SDL_WINDOW_SHOWN));
+                                     height, SDL_WINDOW_SHOWN));
     if (!window_) throw Error(fmt::format("view: cannot open a window: {}", sdl().GetError()));
     renderer_.reset(sdl().CreateRenderer(window_.get(), -1, 0));
     if (!renderer_) renderer_.reset(sdl().CreateRenderer(window_.get(), -1, SDL_RENDERER_SOFTWARE));
@@ -252,7 +252,7 @@ class Viewer {
   void upload(const ViewFrame& f) {
     if (f.width != texture_w_ || f.height != texture_h_) {
       texture_.reset(sdl().CreateTexture(renderer_.get(), SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING,
-                                       f.width, f.height));
+                                         f.width, f.height));
       if (!texture_) throw Error(fmt::format("view: cannot make a texture: {}", sdl().GetError()));
       texture_w_ = f.width;
       texture_h_ = f.height;

@@ -1,6 +1,5 @@
 // raycast: CSG ray casting from the command line.
 #include <fmt/format.h>
-
 #include <malloc.h>
 #include <sys/mman.h>
 #include <unistd.h>

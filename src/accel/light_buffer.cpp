@@ -222,7 +222,7 @@ bool LightBuffer::lookup(const Vec3& origin, const Vec3& dir, double t0, double 
     const double closest = dot(light_ - origin, dir) / dd;
     const Vec3 miss = origin + closest * dir - light_;
     if (!(dot(miss, miss) <= slack_ * slack_)) return false;  // also NaN
-    if (!((t1 - closest) * len <= slack_)) return false;     // runs past the light
+    if (!((t1 - closest) * len <= slack_)) return false;      // runs past the light
     w = -dir;
     // Every point of the ray lies within this of the light (the miss, plus
     // the way from t0 to the nearest point, plus what lies past it).
@@ -247,8 +247,10 @@ bool LightBuffer::lookup(const Vec3& origin, const Vec3& dir, double t0, double 
   out.around = around_;
   out.entries = {};
   if (i < 0 || i >= face.w || j < 0 || j >= face.h) return true;
-  const size_t cell = face.first + static_cast<size_t>(j) * static_cast<size_t>(face.w) + static_cast<size_t>(i);
-  out.entries = std::span<const Entry>(entries_).subspan(cell_start_[cell], cell_start_[cell + 1] - cell_start_[cell]);
+  const size_t cell =
+      face.first + static_cast<size_t>(j) * static_cast<size_t>(face.w) + static_cast<size_t>(i);
+  out.entries =
+      std::span<const Entry>(entries_).subspan(cell_start_[cell], cell_start_[cell + 1] - cell_start_[cell]);
   return true;
 }
 

@@ -276,7 +276,7 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
 }
 
 std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack,
-                                           LightBuffer::Rays rays) {
+                                            LightBuffer::Rays rays) {
   if (tree.root_items.size() < LightBuffer::kMinItems) return std::nullopt;
   std::vector<Box> boxes;
   std::vector<LightBuffer::Sphere> spheres(tree.root_items.size());
@@ -447,7 +447,8 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit, co
   const RaySlabs slabs(ray.origin, ray.dir);
   LazyWideRay wray;
   Span surface;
-  if (tree.surfaces.empty()) return solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye);
+  if (tree.surfaces.empty())
+    return solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye);
   if (!tree.nodes.empty()) {
     // The solids first when the ray meets their box before the surfaces'
     // (a ray onto a sphereflake over its ground polygon): then the surfaces
@@ -478,7 +479,8 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit, co
   const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
   RayD before = ray;
   before.t_max = std::min(ray.t_max, just_past(t, std::max(2 * tol.at(t), 1e-9 * std::fabs(t))));
-  if (solid_first_hit(tree, before, slabs, wray, hit, false, nullptr, &tol, eye) && hit.t_in <= t) return true;
+  if (solid_first_hit(tree, before, slabs, wray, hit, false, nullptr, &tol, eye) && hit.t_in <= t)
+    return true;
   hit = surface;
   return true;
 }

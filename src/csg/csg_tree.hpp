@@ -121,7 +121,7 @@ void build_surface_bvh(CsgTree& tree);
 /// far from the light a shadow ray's line may pass (LightBuffer). With
 /// Rays::kFrom, the same about a pinhole camera's eye, for its rays.
 std::optional<LightBuffer> light_buffer_for(const CsgTree& tree, const Vec3& light, double slack,
-                                           LightBuffer::Rays rays = LightBuffer::Rays::kToward);
+                                            LightBuffer::Rays rays = LightBuffer::Rays::kToward);
 
 /// The tolerance for one ray (see SpanTolerance): relative to the ray
 /// origin's magnitude, in units of t.

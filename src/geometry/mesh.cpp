@@ -89,8 +89,8 @@ bool Mesh::any_crossing(const detail::WatertightRay& wray, const WideRay& wide, 
   return nearest_crossing<true>(wray, wide, t0, t1, t, triangle);
 }
 
-inline bool Mesh::crossed_before(const detail::WatertightRay& wray, uint32_t i, double t0, double t1, bool found,
-                                 double t, uint32_t triangle, double& ti) const {
+inline bool Mesh::crossed_before(const detail::WatertightRay& wray, uint32_t i, double t0, double t1,
+                                 bool found, double t, uint32_t triangle, double& ti) const {
   const auto& c = corners_[i].v;
   return wray.intersect(c[0], c[1], c[2], ti) && ti >= t0 && ti <= t1 &&
          (!found || ti < t || (ti == t && (ties_by_face_ ? face_of_[i] < face_of_[triangle] : i < triangle)));

@@ -32,7 +32,8 @@ void write_color_png(const std::string& path, const RenderResult& r) {
   std::vector<uint8_t> bytes(r.color.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, r.color.size(), size_t{1} << 16),
                     [&](const tbb::blocked_range<size_t>& part) {
-                      for (size_t i = part.begin(); i < part.end(); ++i) bytes[i] = linear_to_srgb8(r.color[i]);
+                      for (size_t i = part.begin(); i < part.end(); ++i)
+                        bytes[i] = linear_to_srgb8(r.color[i]);
                     });
   write_png8(path, r.width, r.height, 3, bytes.data());
 }

@@ -104,10 +104,12 @@ void cone(AstWriter& w, int parent, const NffCone& c) {
   const Vec3 x = normalize(cross(helper, z)), y = cross(z, x);
   const int frame = w.node("multmatrix", parent, c.line);
   auto row = [](double a, double b, double d, double t) {
-    return AstWriter::vector({AstWriter::number(a), AstWriter::number(b), AstWriter::number(d), AstWriter::number(t)});
+    return AstWriter::vector(
+        {AstWriter::number(a), AstWriter::number(b), AstWriter::number(d), AstWriter::number(t)});
   };
   w.arg(frame, "m",
-        AstWriter::vector({row(x.x, y.x, z.x, c.base.x), row(x.y, y.y, z.y, c.base.y), row(x.z, y.z, z.z, c.base.z)}));
+        AstWriter::vector(
+            {row(x.x, y.x, z.x, c.base.x), row(x.y, y.y, z.y, c.base.y), row(x.z, y.z, z.z, c.base.z)}));
   const int cyl = w.node("cylinder", frame, c.line);
   w.arg(cyl, "h", AstWriter::number(h));
   w.arg(cyl, "r1", AstWriter::number(c.base_radius));

@@ -586,12 +586,13 @@ TEST(Surfaces, MergedWorldSurfacesSameFirstHitsAsTestingEach) {
 // A polyhedron over an n x n grid of squares `step` apart, centred on the
 // origin, two triangles a square, heights from `height`; `extra` is added
 // to its arguments.
-std::string grid_polyhedron(int n, double step, const std::function<double()>& height, const std::string& extra) {
+std::string grid_polyhedron(int n, double step, const std::function<double()>& height,
+                            const std::string& extra) {
   std::string points, faces;
   for (int j = 0; j <= n; ++j)
     for (int i = 0; i <= n; ++i)
-      points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", step * (i - n / 2), step * (j - n / 2),
-                            height());
+      points += fmt::format("{}[{}, {}, {}]", points.empty() ? "" : ", ", step * (i - n / 2),
+                            step * (j - n / 2), height());
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int a = j * (n + 1) + i;
@@ -606,7 +607,8 @@ std::string grid_polyhedron(int n, double step, const std::function<double()>& h
 TEST(Surfaces, OneWorldSurfaceSameFirstHitsAsThePlainPath) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> u(-1, 1);
-  const std::string text = grid_polyhedron(12, 1, [&] { return u(rng); }, "");
+  const std::string text = grid_polyhedron(
+      12, 1, [&] { return u(rng); }, "");
   const auto with = build_scene(text, "s.csg", BuildOptions{true});
   const auto without = build_scene(text, "s.csg", BuildOptions{false});
   ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);
@@ -629,7 +631,8 @@ TEST(Surfaces, SmallWorldSurfaceSameFirstHitsAsThePlainPath) {
   std::uniform_real_distribution<double> u(-1, 1);
   for (const bool flat : {true, false}) {
     // 2 x 2 squares, 8 triangles.
-    const std::string text = grid_polyhedron(2, 3, [&] { return flat ? -0.5 : 0.4 * u(rng); }, ", surface = true");
+    const std::string text = grid_polyhedron(
+        2, 3, [&] { return flat ? -0.5 : 0.4 * u(rng); }, ", surface = true");
     const auto with = build_scene(text, "s.csg", BuildOptions{true});
     const auto without = build_scene(text, "s.csg", BuildOptions{false});
     ASSERT_NE(with->tree.world_surface, CsgTree::kNoSurface);
@@ -637,7 +640,8 @@ TEST(Surfaces, SmallWorldSurfaceSameFirstHitsAsThePlainPath) {
     const int hits = expect_same_surface_hits(*with, *without, 4000, [&](int r) {
       const Vec3 o{8 * u(rng), 8 * u(rng), 4 * u(rng)};
       // Grid points and edges as targets.
-      const Vec3 target{3 * std::round(u(rng)), r % 2 ? 3 * std::round(u(rng)) : 3 * u(rng), flat ? -0.5 : 0.0};
+      const Vec3 target{3 * std::round(u(rng)), r % 2 ? 3 * std::round(u(rng)) : 3 * u(rng),
+                        flat ? -0.5 : 0.0};
       return RayD{o, target - o, 0, r % 3 == 0 ? 0.7 : kInf};
     });
     EXPECT_GT(hits, 1000);
