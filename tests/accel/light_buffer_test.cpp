@@ -26,18 +26,20 @@ std::vector<Box> boxes_about(std::mt19937& rng, const Vec3& light, size_t n) {
     Vec3 c{u(rng), u(rng), u(rng)};
     const double side = k % 17 == 0 ? big(rng) : s(rng);
     const Vec3 h{side, side * (0.5 + s(rng)), side * (0.5 + s(rng))};
-    if (k % 23 == 0) c.x = light.x;  // across the plane x = light.x
-    if (k % 29 == 0) c = light;      // around the light
+    if (k % 23 == 0) c.x = light.x;        // across the plane x = light.x
+    if (k % 29 == 0) c = light;            // around the light
     if (k % 31 == 0) c.y = light.y + h.y;  // its face in the plane y = light.y
     boxes[k] = Box{c - h, c + h};
   }
   return boxes;
 }
 
-bool listed(const LightBuffer::Cell& cell, uint32_t item) {
+// Whether the cell has `item` for a search up to t1: around the point, or
+// an entry within reach.
+bool listed(const LightBuffer::Cell& cell, uint32_t item, double t1) {
   if (std::find(cell.around.begin(), cell.around.end(), item) != cell.around.end()) return true;
   for (const LightBuffer::Entry& e : cell.entries)
-    if (e.item == item) return e.near <= cell.reach(0);
+    if (e.item == item) return e.near <= cell.reach(t1);
   return false;
 }
 
@@ -55,9 +57,9 @@ TEST(LightBuffer, ListsEveryBoxTheRayMeets) {
       // A point on or in a box, or anywhere; the ray leaves it lifted by up
       // to the slack, aimed from the point itself, as a renderer's is.
       const Box& b = boxes[static_cast<size_t>(r) % boxes.size()];
-      const Vec3 p = r % 3 == 0 ? Vec3{8 * u(rng), 8 * u(rng), 8 * u(rng)}
-                                : b.center() + 0.5 * Vec3{u(rng) * b.size().x, u(rng) * b.size().y,
-                                                          u(rng) * b.size().z};
+      const Vec3 p =
+          r % 3 == 0 ? Vec3{8 * u(rng), 8 * u(rng), 8 * u(rng)}
+                     : b.center() + 0.5 * Vec3{u(rng) * b.size().x, u(rng) * b.size().y, u(rng) * b.size().z};
       const double dist = length(light - p);
       if (dist < 4 * slack) continue;
       const Vec3 d = (light - p) / dist;
@@ -72,7 +74,7 @@ TEST(LightBuffer, ListsEveryBoxTheRayMeets) {
         double t0 = 0, t_end = t1;
         if (!clip_to_box(boxes[k], slabs, t0, t_end)) continue;
         ++met;
-        ASSERT_TRUE(listed(cell, static_cast<uint32_t>(k)))
+        ASSERT_TRUE(listed(cell, static_cast<uint32_t>(k), t1))
             << fmt::format("light ({}, {}, {}), ray {}, box {} not listed", light.x, light.y, light.z, r, k);
       }
     }
@@ -95,7 +97,8 @@ TEST(LightBuffer, FromItsPointListsEveryBoxTheRayMeets) {
       // to the end or part of the way.
       const Box& b = boxes[static_cast<size_t>(r) % boxes.size()];
       const Vec3 target = r % 3 == 0 ? Vec3{8 * u(rng), 8 * u(rng), 8 * u(rng)} : b.center();
-      const Vec3 o = r % 2 ? eye : eye + normalize(Vec3{u(rng), u(rng), u(rng)}) * (slack * std::fabs(u(rng)));
+      const Vec3 o =
+          r % 2 ? eye : eye + normalize(Vec3{u(rng), u(rng), u(rng)}) * (slack * std::fabs(u(rng)));
       const Vec3 d = (target - eye) * (r % 5 == 0 ? 3.0 : 1.0);
       if (length(d) < 1e-3) continue;  // a box centred on the eye: no direction
       const double t1 = r % 4 == 0 ? kInf : 2 * std::fabs(u(rng));
@@ -106,9 +109,8 @@ TEST(LightBuffer, FromItsPointListsEveryBoxTheRayMeets) {
         double t0 = 0, t_end = t1;
         if (!clip_to_box(boxes[k], slabs, t0, t_end)) continue;
         ++met;
-        bool found = std::find(cell.around.begin(), cell.around.end(), k) != cell.around.end();
-        for (const LightBuffer::Entry& e : cell.entries) found |= e.item == k && e.near <= cell.reach(t1);
-        ASSERT_TRUE(found) << fmt::format("eye ({}, {}, {}), ray {}, box {} not listed", eye.x, eye.y, eye.z, r, k);
+        ASSERT_TRUE(listed(cell, static_cast<uint32_t>(k), t1))
+            << fmt::format("eye ({}, {}, {}), ray {}, box {} not listed", eye.x, eye.y, eye.z, r, k);
       }
     }
     EXPECT_GT(met, 3000);
@@ -166,7 +168,8 @@ TEST(LightBuffer, ShadowRaysSameAsTheHierarchy) {
         text += at + "difference() { cube(0.4, center = true); sphere(0.25); }\n";
         break;
       default:  // on the grid of the second light: faces in its planes
-        text += fmt::format("translate([{}, 0.5, {}]) cube(0.5);\n", std::round(3 * u(rng)), std::round(3 * u(rng)));
+        text += fmt::format("translate([{}, 0.5, {}]) cube(0.5);\n", std::round(3 * u(rng)),
+                            std::round(3 * u(rng)));
     }
   }
   text += "translate([2.5, 2.5, 2.5]) sphere(0.4);\n";
@@ -222,8 +225,9 @@ TEST(LightBuffer, ShadowRaysSameAsTheHierarchy) {
 TEST(LightBuffer, FirstHitsFromTheEyeSameAsTheHierarchy) {
   std::mt19937 rng(78);
   std::uniform_real_distribution<double> u(-1, 1);
-  std::string text = "polyhedron(points = [[-9, -9, -3.5], [9, -9, -3.5], [9, 9, -3.5], [-9, 9, -3.5]], "
-                     "faces = [[0, 1, 2, 3]], surface = true);\n";
+  std::string text =
+      "polyhedron(points = [[-9, -9, -3.5], [9, -9, -3.5], [9, 9, -3.5], [-9, 9, -3.5]], "
+      "faces = [[0, 1, 2, 3]], surface = true);\n";
   for (int i = 0; i < 300; ++i) {
     const Vec3 c{3 * u(rng), 3 * u(rng), 3 * u(rng)};
     const std::string at = fmt::format("translate([{}, {}, {}]) ", c.x, c.y, c.z);
@@ -239,8 +243,8 @@ TEST(LightBuffer, FirstHitsFromTheEyeSameAsTheHierarchy) {
         text += at + "difference() { sphere(0.3); cube(0.3); }\n";
         break;
       default:  // touching twins
-        text += fmt::format("translate([{0}, 0, 4]) sphere(0.5); translate([{1}, 0, 4]) sphere(0.5);\n", i * 0.01,
-                            i * 0.01 + 1);
+        text += fmt::format("translate([{0}, 0, 4]) sphere(0.5); translate([{1}, 0, 4]) sphere(0.5);\n",
+                            i * 0.01, i * 0.01 + 1);
     }
   }
   const auto scene = build_scene(text, "eye.csg", BuildOptions{true});
