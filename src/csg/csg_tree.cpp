@@ -11,14 +11,21 @@ namespace {
 // A root sphere's first span: first_span's sphere case (the same inline
 // sphere_span) on the compact copy, so the result is the same to the bit
 // (RootUnionBvh tests compare it with the span evaluator's).
-bool root_sphere_span(const CsgTree::RootSphere& s, const Mat4& local_from_world, const Vec3& wo,
-                      const Vec3& wd, double t0, double t1, const SpanTolerance& tol, Span& out) {
+// A sphere that is not only moved (an ellipsoid, a rotated one: rare) is
+// taken through its primitive's own frame.
+// `a` and `inv_a` are dot(wd, wd) and its reciprocal, the same for every
+// sphere that is only moved.
+bool root_sphere_span(const CsgTree::RootSphere& s, const std::vector<Primitive>& primitives, const Vec3& wo,
+                      const Vec3& wd, double a, double inv_a, double t0, double t1, const SpanTolerance& tol,
+                      Span& out) {
   if (s.translation_only) {
     // 1·x + 0·y + 0·z + t is x + t (up to the sign of a zero, which no
     // result depends on), and 1·dx + 0·dy + 0·dz is dx.
     const Vec3 o{wo.x + s.translation.x, wo.y + s.translation.y, wo.z + s.translation.z};
-    return sphere_span(s.radius, s.primitive, o, wd, t0, t1, out) && SpanList::long_enough(out, tol);
+    return sphere_span(s.radius, s.primitive, o, wd, a, inv_a, t0, t1, out) &&
+           SpanList::long_enough(out, tol);
   }
+  const Mat4& local_from_world = primitives[s.primitive].xf.local_from_world;
   const Vec3 o = local_from_world.point(wo);
   const Vec3 d = local_from_world.direction(wd);
   return sphere_span(s.radius, s.primitive, o, d, t0, t1, out) && SpanList::long_enough(out, tol);
@@ -219,7 +226,6 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
   tree.root_wide.clear();
   tree.root_items.clear();
   tree.root_spheres.clear();
-  tree.root_sphere_frames.clear();
   tree.root_unbounded.clear();
   std::vector<uint32_t> kids;
   std::vector<Box> boxes;
@@ -247,13 +253,11 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
       tree.root_wide = collapse_to_wide(bvh);
       for (uint32_t i : bvh.order) tree.root_items.push_back(kids[i]);
       tree.root_spheres.resize(tree.root_items.size());
-      tree.root_sphere_frames.resize(tree.root_items.size());
       for (size_t i = 0; i < tree.root_items.size(); ++i) {
         const CsgNode& child = tree.nodes[tree.root_items[i]];
         if (child.kind != CsgKind::kPrimitive) continue;
         const Primitive& prim = tree.primitives[child.primitive];
         if (prim.type != PrimitiveType::kSphere) continue;
-        tree.root_sphere_frames[i] = prim.xf.local_from_world;
         const auto& m = prim.xf.local_from_world.m;
         tree.root_spheres[i].translation = {m[0][3], m[1][3], m[2][3]};
         tree.root_spheres[i].translation_only = m[0][0] == 1 && m[0][1] == 0 && m[0][2] == 0 &&
@@ -322,7 +326,7 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
     // The same triangles and tests as one surface at a time, in one search.
     // A flat box (a ground polygon) is first tested on its own: most shadow
     // and reflected rays leave it, and so skip the watertight set-up.
-    if (tree.surface_box_flat) {
+    if (tree.surface_flat_axis >= 0) {
       double b0 = ray.t_min, b1 = ray.t_max;
       if (!clip_to_box(tree.surface_box, slabs, b0, b1)) return false;
     }
@@ -495,7 +499,20 @@ bool CsgEvaluator::any_hit(const CsgTree& tree, const RayD& ray, uint32_t* occlu
   // gives the same answer).
   if (!tree.nodes.empty() && solid_first_hit(tree, ray, slabs, wray, hit, true, occluder, nullptr, light))
     return true;
+  // Nothing blocks it: the next ray is no likelier to meet the cached solid
+  // than any other, so it is not tested first.
+  if (occluder) *occluder = kNoOccluder;
   if (tree.surfaces.empty()) return false;
+  if (tree.surface_flat_axis >= 0 && std::isfinite(ray.t_max)) {
+    // A segment wholly on one side of a flat box's slab (a shadow ray above
+    // the ground polygon) meets none of its surfaces: the test of the two
+    // ends, with a margin far above their rounding, instead of the box's.
+    const int a = tree.surface_flat_axis;
+    const double z0 = ray.origin[a] + ray.t_min * ray.dir[a], z1 = ray.origin[a] + ray.t_max * ray.dir[a];
+    const double lo = tree.surface_box.lo[a], hi = tree.surface_box.hi[a];
+    const double margin = 1e-9 * (std::fabs(z0) + std::fabs(z1) + std::fabs(lo) + std::fabs(hi)) + 1e-300;
+    if ((z0 > hi + margin && z1 > hi + margin) || (z0 < lo - margin && z1 < lo - margin)) return false;
+  }
   return surface_hit(tree, ray, slabs, wray, true, hit);
 }
 
@@ -531,15 +548,16 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
   // the root's box: a tolerance of 0 (a ray from the origin) would leave a
   // range too short to classify a piece in (its points underflow).
   const double window = std::isfinite(t1 - t0) ? 1e-9 * (t1 - t0) : 0;
-  double limit = t1;                // how far a child is searched
+  const double dir_a = dot(ray.dir, ray.dir), inv_dir_a = 1 / dir_a;  // for the spheres' tests
+  double limit = t1;                                                  // how far a child is searched
   float limit_f = float_up(limit);  // and no nearer, for the float box tests
   // Root item `item` (an index into root_items), or any child when item
   // is kNoChild.
   auto consider = [&](uint32_t child, uint32_t item = kNoChild) {
     Span s;
     if (item != kNoChild && tree.root_spheres[item].primitive != CsgTree::RootSphere::kNotSphere) {
-      if (!root_sphere_span(tree.root_spheres[item], tree.root_sphere_frames[item], ray.origin, ray.dir, t0,
-                            limit, tol, s))
+      if (!root_sphere_span(tree.root_spheres[item], tree.primitives, ray.origin, ray.dir, dir_a, inv_dir_a,
+                            t0, limit, tol, s))
         return;
     } else if (!child_first_span(tree, child, ray, slabs, t0, limit, tol, s)) {
       return;

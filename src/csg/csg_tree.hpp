@@ -50,8 +50,7 @@ struct CsgTree {
   // sphereflake has thousands) in 40 bytes each, in leaf order, for the
   // first-hit traversal and the light buffers (7,381 of them fit in a core's
   // L2 cache); primitive == kNotSphere for the others. A sphere that is not
-  // only moved is tested through its whole local_from_world, beside it in
-  // root_sphere_frames.
+  // only moved is tested through its primitive's local_from_world.
   struct RootSphere {
     static constexpr uint32_t kNotSphere = 0xffffffffu;
     Vec3 translation;  // local_from_world's translation: the local origin is world + translation
@@ -63,13 +62,12 @@ struct CsgTree {
     bool translation_only = false;
   };
   std::vector<RootSphere> root_spheres;
-  std::vector<Mat4> root_sphere_frames;
   std::vector<uint32_t> root_unbounded;
   // Open meshes (an NFF scene's polygons, a terrain): surfaces with no
   // inside, outside the CSG tree. first_hit and any_hit see them; spans do not.
   std::vector<uint32_t> surfaces;       // primitive indices
   Box surface_box;                      // their world boxes' union
-  bool surface_box_flat = false;        // its thinnest side under 1e-3 of its widest
+  int surface_flat_axis = -1;           // the axis of its thinnest side if under 1e-3 of its widest (else -1)
   std::vector<WideNode> surface_wide;   // over the surfaces' world boxes, one surface a leaf
   std::vector<uint32_t> surface_items;  // primitive indices in leaf order
   // Several surfaces, every one in the world frame (an NFF scene's polygons,
@@ -181,7 +179,8 @@ class CsgEvaluator {
   /// `occluder` (may be null) is a shadow cache (Haines & Greenberg 1986,
   /// "The Light Buffer"): the root union's child that blocked the last ray
   /// towards the same light is tried first, and the one that blocks this
-  /// ray is written back (an opaque value: start from kNoOccluder).
+  /// ray is written back, or kNoOccluder when no solid blocks it (an opaque
+  /// value: start from kNoOccluder).
   /// `light` (may be null) is the light buffer of the light the ray heads
   /// for, over the root union's items (light_buffer_for): its cell's items
   /// are tested instead of the hierarchy, when it can answer for the ray.

@@ -175,8 +175,14 @@ scad::Ast nff_to_ast(const NffScene& nff, const std::string& file_name) {
   return w.take();
 }
 
-std::shared_ptr<Scene::Impl> build_nff_scene(std::string_view text, const std::string& file_name) {
-  return build_scene(nff_to_ast(parse_nff(text, file_name), file_name));
+std::shared_ptr<Scene::Impl> build_nff_scene(std::string text, const std::string& file_name) {
+  // Each stage's input freed before the next allocates (the text, then the
+  // records): the later stages reuse its memory instead of fresh pages.
+  NffScene nff = parse_nff(text, file_name);
+  std::string().swap(text);  // (a move assignment from an empty string keeps the buffer)
+  scad::Ast ast = nff_to_ast(nff, file_name);
+  nff = NffScene{};
+  return build_scene(std::move(ast));
 }
 
 }  // namespace raycast

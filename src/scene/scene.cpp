@@ -6,8 +6,8 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "scene/scene_impl.hpp"
 
@@ -92,6 +92,9 @@ Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
   if (has_extension(path, ".scad")) return Scene(build_openscad_scene(path, options.defines, build));
   if (!options.defines.empty())
     throw Error(FileLoc{path, 0, 0}, "definitions (-D) are only for a .scad model");
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw Error(FileLoc{path, 0, 0}, "cannot read file: it is a directory");
   errno = 0;
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -102,6 +105,7 @@ Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
   in.seekg(0, std::ios::end);
   const auto size = static_cast<double>(in.tellg());
   in.seekg(0, std::ios::beg);
+  in.clear();  // a pipe cannot seek: it is read from where it is
   constexpr double kMaxSceneBytes = 1024.0 * 1024 * 1024;
   if (size > kMaxSceneBytes)
     throw Error(
@@ -112,12 +116,17 @@ Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
     throw Error(FileLoc{path, 0, 0}, fmt::format("the scene file is {:.0f} MiB: too large to load in this "
                                                  "machine's memory",
                                                  size / (1 << 20)));
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Read into one string of the file's size (a string stream would hold a
+  // second copy); a pipe has no size and grows it as it goes.
+  std::string text;
+  if (size > 0) text.reserve(static_cast<size_t>(size));
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0)
+    text.append(chunk, static_cast<size_t>(in.gcount()));
   if (in.bad()) throw Error(FileLoc{path, 0, 0}, "cannot read file");
   // Eric Haines' NFF (the SPD benchmark scenes) by its extension.
-  if (has_extension(path, ".nff")) return Scene(build_nff_scene(text.str(), path));
-  return from_string(text.str(), path, options);
+  if (has_extension(path, ".nff")) return Scene(build_nff_scene(std::move(text), path));
+  return from_string(text, path, options);
 }
 
 namespace {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <set>
@@ -216,10 +217,13 @@ class SceneBuilder {
   }
 
  private:
+  // A node to visit: where its result goes, and the state it is visited
+  // with, one copy shared by siblings (a union of thousands queues them
+  // all at once); null where the node is not visited but only placed.
   struct Pending {
     int ast_node;
     uint32_t parent;  // BuildNode index
-    State state;
+    std::shared_ptr<const State> state;
     size_t child_slot;  // position in parent's children
   };
 
@@ -265,7 +269,8 @@ class SceneBuilder {
   // stack; each records its slot so the child order survives the stack.
   void push_children(const std::vector<int>& children, uint32_t self, const State& state) {
     build_nodes_[self].children.assign(children.size(), 0);
-    for (size_t i = children.size(); i-- > 0;) pending_.push_back({children[i], self, state, i});
+    const auto shared = std::make_shared<const State>(state);
+    for (size_t i = children.size(); i-- > 0;) pending_.push_back({children[i], self, shared, i});
   }
 
   Mat4 checked(const Mat4& m, const scad::Node& n) const {
@@ -285,11 +290,11 @@ class SceneBuilder {
   void visit(const Pending& p) {
     const scad::Node& n = ast_.nodes[static_cast<size_t>(p.ast_node)];
     ++out_.stats.nodes[n.name];
-    State state = p.state;
+    State state = *p.state;
     const bool setting = is_setting(n.name);
     // A background object ('%') is no region: it is not part of the solid.
-    const bool background = p.state.background || n.modifiers.find('%') != std::string::npos;
-    if (p.state.region < 0 && !setting && !is_disabled(n) && !background &&
+    const bool background = p.state->background || n.modifiers.find('%') != std::string::npos;
+    if (p.state->region < 0 && !setting && !is_disabled(n) && !background &&
         (region_level_parent_ < 0 || n.parent == region_level_parent_)) {
       state.region = static_cast<int>(out_.regions.size());
       // A named material names its region ("steel"); otherwise node@line.
@@ -648,7 +653,7 @@ class SceneBuilder {
     const uint32_t cut = add_build_node(p, BuildNode{CsgKind::kIntersection, true, 0, {0, 0}});
     const uint32_t body = add_node_at(cut, 0, BuildNode{CsgKind::kUnion, true, 0, {}});
     push_children(n.children, body, state);
-    wedge(Pending{p.ast_node, cut, outside, 1}, n, outside, ext.angle);
+    wedge(Pending{p.ast_node, cut, nullptr, 1}, n, outside, ext.angle);
   }
 
   // The points {φ in [0, angle]} (φ from +x towards +y; a negative angle
@@ -675,8 +680,8 @@ class SceneBuilder {
     const Vec3 end{-std::sin(a), flip * std::cos(a), 0};  // the side of the end plane the sweep came from
     const CsgKind kind = a < std::numbers::pi ? CsgKind::kIntersection : CsgKind::kUnion;
     const uint32_t w = add_node_at(at.parent, at.child_slot, BuildNode{kind, true, 0, {0, 0}});
-    emit_primitive(Pending{at.ast_node, w, state, 0}, n, state, half(start), "halfspace");
-    emit_primitive(Pending{at.ast_node, w, state, 1}, n, state, half(end), "halfspace");
+    emit_primitive(Pending{at.ast_node, w, nullptr, 0}, n, state, half(start), "halfspace");
+    emit_primitive(Pending{at.ast_node, w, nullptr, 1}, n, state, half(end), "halfspace");
   }
 
   // A 2-D leaf's outline(s) in the extrusion's plane: a circle as
@@ -1587,9 +1592,10 @@ void SceneBuilder::lift_surfaces() {
   out_.tree.surface_box = Box{};
   for (uint32_t id : out_.tree.surfaces) out_.tree.surface_box.extend(out_.tree.primitives[id].world_box);
   const Vec3 extent = out_.tree.surface_box.size();
-  out_.tree.surface_box_flat =
-      !out_.tree.surfaces.empty() &&
-      std::min({extent.x, extent.y, extent.z}) < 1e-3 * std::max({extent.x, extent.y, extent.z});
+  const int thinnest = extent.x <= extent.y && extent.x <= extent.z ? 0 : (extent.y <= extent.z ? 1 : 2);
+  const bool flat =
+      !out_.tree.surfaces.empty() && extent[thinnest] < 1e-3 * std::max({extent.x, extent.y, extent.z});
+  out_.tree.surface_flat_axis = flat ? thinnest : -1;
 }
 
 void SceneBuilder::simplify_and_flatten() {
@@ -1706,10 +1712,6 @@ void SceneBuilder::simplify_and_flatten() {
       stack.push_back({*c, false, 0, it.depth + 1});
   }
   tree.depth = max_depth;
-  const auto bvh_start = std::chrono::steady_clock::now();
-  if (options_.union_bvh) build_union_bvhs(tree);
-  out_.stats.bvh_build_ms +=
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bvh_start).count();
   out_.stats.csg_nodes = static_cast<int>(tree.nodes.size());
   out_.stats.csg_depth = static_cast<int>(max_depth);
   set_bounds(merge(tree.nodes[0].box, surface_box));
@@ -1722,10 +1724,13 @@ std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::strin
   return build_scene(scad::parse(text, file_name), options);
 }
 
-std::shared_ptr<Scene::Impl> build_scene(const scad::Ast& ast, const BuildOptions& options) {
+namespace {
+
+// The scene of `ast`, all but its unions' hierarchies (the builder's working
+// memory is gone on return).
+std::shared_ptr<Scene::Impl> build_without_bvhs(const scad::Ast& ast, const BuildOptions& options) {
   auto impl = std::make_shared<Scene::Impl>();
-  SceneBuilder builder(ast, options, *impl);
-  builder.build();
+  SceneBuilder(ast, options, *impl).build();
   // Depth of the scene-language tree, without recursion.
   int depth = 0;
   std::vector<std::pair<int, int>> stack;
@@ -1737,6 +1742,30 @@ std::shared_ptr<Scene::Impl> build_scene(const scad::Ast& ast, const BuildOption
     for (int c : ast.nodes[static_cast<size_t>(n)].children) stack.push_back({c, d + 1});
   }
   impl->stats.depth = depth;
+  return impl;
+}
+
+void build_bvhs(Scene::Impl& impl, const BuildOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.union_bvh && !impl.tree.nodes.empty()) build_union_bvhs(impl.tree);
+  impl.stats.bvh_build_ms +=
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+std::shared_ptr<Scene::Impl> build_scene(const scad::Ast& ast, const BuildOptions& options) {
+  auto impl = build_without_bvhs(ast, options);
+  build_bvhs(*impl, options);
+  return impl;
+}
+
+std::shared_ptr<Scene::Impl> build_scene(scad::Ast&& ast, const BuildOptions& options) {
+  auto impl = build_without_bvhs(ast, options);
+  // The tree is freed before the hierarchies are built, which then reuse
+  // its memory: fewer fresh pages touched (each costs a page fault).
+  ast = scad::Ast{};
+  build_bvhs(*impl, options);
   return impl;
 }
 

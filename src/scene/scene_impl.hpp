@@ -42,6 +42,9 @@ std::shared_ptr<Scene::Impl> build_scene(std::string_view text, const std::strin
                                          const BuildOptions& options = {});
 /// The same from the text's syntax tree (what scad::parse makes of it).
 std::shared_ptr<Scene::Impl> build_scene(const scad::Ast& ast, const BuildOptions& options = {});
+/// The same, freeing the tree once it is no longer needed (before the
+/// unions' hierarchies are built).
+std::shared_ptr<Scene::Impl> build_scene(scad::Ast&& ast, const BuildOptions& options = {});
 
 /// Builds a scene from a .scad file by running openscad (src/scene/openscad_input.cpp);
 /// `defines` are NAME=VALUE, passed on as -D.
@@ -54,8 +57,9 @@ std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
 /// errors are located at `where` and name `node`.
 MeshData mesh_with_openscad(const std::string& csg_text, const FileLoc& where, std::string_view node);
 
-/// Builds a scene from NFF text (src/scene/nff_scene.cpp).
-std::shared_ptr<Scene::Impl> build_nff_scene(std::string_view text, const std::string& file_name);
+/// Builds a scene from NFF text (src/scene/nff_scene.cpp); the text is
+/// freed once read.
+std::shared_ptr<Scene::Impl> build_nff_scene(std::string text, const std::string& file_name);
 /// The scene-language tree of a parsed NFF scene, its nodes located at
 /// their NFF records (tests compare it with the text it stands for).
 scad::Ast nff_to_ast(const NffScene& nff, const std::string& file_name);

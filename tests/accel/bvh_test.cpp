@@ -648,6 +648,53 @@ TEST(Surfaces, SmallWorldSurfaceSameFirstHitsAsThePlainPath) {
   }
 }
 
+// Shadow rays that end at, just short of or just past a flat ground
+// (any_hit decides those wholly on one side of its box by their two ends):
+// the same answer as first_hit over the same range, which tests the box.
+TEST(Surfaces, SegmentsEndingAtAFlatGroundSameAsTheFirstHit) {
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const std::string text = grid_polyhedron(
+                               2, 3, [] { return -0.5; }, ", surface = true") +
+                           "translate([0, 0, 2]) sphere(0.5);";
+  const auto scene = build_scene(text, "s.csg", BuildOptions{true});
+  ASSERT_EQ(scene->tree.surface_flat_axis, 2);
+  CsgEvaluator eval;
+  int hits = 0, misses = 0;
+  for (int r = 0; r < 20000; ++r) {
+    // From above or below the ground (z = -0.5) towards a point of it,
+    // stopping a tiny or small relative amount short of it or past it.
+    const Vec3 o{4 * u(rng), 4 * u(rng), r % 2 ? 3 * std::fabs(u(rng)) : -0.5 - 3 * std::fabs(u(rng))};
+    const Vec3 target{3.5 * u(rng), 3.5 * u(rng), -0.5};
+    const double rel = std::pow(10.0, -16 * std::fabs(u(rng)));
+    const double t_max = r % 5 == 0 ? 1.0 : 1 + (r % 3 == 0 ? -rel : rel);
+    const RayD ray{o, target - o, 0, t_max};
+    Span span;
+    const bool first = eval.first_hit(scene->tree, ray, span);
+    ASSERT_EQ(eval.any_hit(scene->tree, ray), first) << "ray " << r;
+    (first ? hits : misses) += 1;
+  }
+  EXPECT_GT(hits, 5000);
+  EXPECT_GT(misses, 5000);
+}
+
+// The shadow cache holds the solid that blocked the last ray, and nothing
+// after a ray that no solid blocks (the next is then not tested against it
+// first).
+TEST(RootUnionBvh, ShadowCacheIsClearedByAnUnblockedRay) {
+  std::string text;
+  for (int i = 0; i < 100; ++i) text += fmt::format("translate([{}, 0, 0]) sphere(0.4);", i);
+  const Scene scene = Scene::from_string(text, "s.csg");
+  CsgEvaluator eval;
+  uint32_t cache = CsgEvaluator::kNoOccluder;
+  EXPECT_TRUE(eval.any_hit(scene.impl().tree, RayD{{7, 0, 5}, {0, 0, -1}, 0, 10}, &cache));
+  EXPECT_NE(cache, CsgEvaluator::kNoOccluder);
+  EXPECT_TRUE(eval.any_hit(scene.impl().tree, RayD{{7.1, 0, 5}, {0, 0, -1}, 0, 10}, &cache));
+  EXPECT_FALSE(eval.any_hit(scene.impl().tree, RayD{{7.5, 0, 5}, {0, 0, -1}, 0, 10}, &cache));
+  EXPECT_EQ(cache, CsgEvaluator::kNoOccluder);
+  EXPECT_TRUE(eval.any_hit(scene.impl().tree, RayD{{7, 0, 5}, {0, 0, -1}, 0, 10}, &cache));
+}
+
 // Solids and surfaces together: whichever first_hit searches first (the
 // one whose box the ray meets first), the answer is the nearer of the
 // solids' and the surfaces' own first hits, a solid winning a tie.

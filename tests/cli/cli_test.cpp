@@ -170,6 +170,21 @@ TEST(Cli, MissingFileExitsOne) {
   EXPECT_EQ(r.out.rfind("raycast: error: /nonexistent.csg: cannot open file", 0), 0u) << r.out;
 }
 
+// A directory is refused by name (its "size" is no file's), and a pipe,
+// which has no size, is read to its end.
+TEST(Cli, DirectoryIsRefusedAndAPipeIsRead) {
+  const std::string dir = ::testing::TempDir() + "/a_directory.csg";
+  std::filesystem::create_directories(dir);
+  const Result r = run("info " + dir);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, "raycast: error: " + dir + ": cannot read file: it is a directory\n");
+  // The same report but for its first line, which names the file.
+  auto after_first_line = [](const std::string& s) { return s.substr(s.find('\n')); };
+  const Result piped = shell("cat " + kExamples + "ujoint.csg | " + kBinary + " info /dev/stdin 2>&1");
+  EXPECT_EQ(piped.status, 0) << piped.out;
+  EXPECT_EQ(after_first_line(piped.out), after_first_line(run("info " + kExamples + "ujoint.csg").out));
+}
+
 TEST(Cli, BadUsageExitsTwo) {
   EXPECT_EQ(run("").status, 2);
   EXPECT_EQ(run("frobnicate").status, 2);

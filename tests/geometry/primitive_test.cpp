@@ -53,12 +53,13 @@ TEST(Sphere, EntersAtDMinusR) {
 // through the centre, from far away and at every scale.
 TEST(Sphere, EarlyRefusalChangesNoAnswer) {
   auto full = [](double r, const Vec3& o, const Vec3& d, double t0, double t1, Span& out) {
-    const double a = dot(d, d);
-    const double tc = -dot(o, d) / a;
+    // sphere_span's arithmetic (one reciprocal of a) without the refusal.
+    const double inv_a = 1 / dot(d, d);
+    const double tc = -dot(o, d) * inv_a;
     const Vec3 nearest = o + tc * d;
     const double h2 = r * r - dot(nearest, nearest);
     if (!(h2 > 0)) return false;
-    const double half = std::sqrt(h2 / a);
+    const double half = std::sqrt(h2 * inv_a);
     out = {tc - half, tc + half, {7, 0}, {7, 0}};
     clip_span(out, t0, t1);
     return out.t_in < out.t_out;
