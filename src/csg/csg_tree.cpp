@@ -309,9 +309,10 @@ void CsgEvaluator::all_spans(const CsgTree& tree, const RayD& ray, const std::ve
 
 bool CsgEvaluator::solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
                                    LazyWideRay& wray, Span& hit, bool any_only, uint32_t* occluder,
-                                   const SpanTolerance* tol, const LightBuffer* light) {
+                                   const SpanTolerance* tol, const LightBuffer* light,
+                                   const Range* in_root_box) {
   if (!tree.root_wide.empty())
-    return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol, light);
+    return root_union_hit(tree, ray, slabs, wray, any_only, hit, occluder, tol, light, in_root_box);
   if (tree.nodes.empty()) return false;
   evaluate(tree, 0, ray, ray.t_min, ray.t_max, true, nullptr);
   const SpanList& result = lists_[0];
@@ -461,8 +462,12 @@ bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit, co
     // nearer, and the nearest entry does not depend on the range searched.
     double s0 = ray.t_min, s1 = ray.t_max, f0 = ray.t_min, f1 = ray.t_max;
     const bool solid_box = clip_to_box(tree.nodes[0].box, slabs, s0, s1);
-    if (solid_box && (!clip_to_box(tree.surface_box, slabs, f0, f1) || s0 < f0)) {
-      if (!solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye))
+    // (The root's box bounds the solid: a ray that misses it meets only
+    // the surfaces.)
+    if (!solid_box) return surface_hit(tree, ray, slabs, wray, false, hit);
+    if (!clip_to_box(tree.surface_box, slabs, f0, f1) || s0 < f0) {
+      const Range in_root_box{s0, s1};
+      if (!solid_first_hit(tree, ray, slabs, wray, hit, false, nullptr, nullptr, eye, &in_root_box))
         return surface_hit(tree, ray, slabs, wray, false, hit);
       RayD before = ray;
       before.t_max = hit.t_in;
@@ -535,9 +540,15 @@ bool CsgEvaluator::child_first_span(const CsgTree& tree, uint32_t node, const Ra
 
 bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs,
                                   LazyWideRay& wray, bool any_only, Span& hit, uint32_t* occluder,
-                                  const SpanTolerance* known_tol, const LightBuffer* light) {
+                                  const SpanTolerance* known_tol, const LightBuffer* light,
+                                  const Range* in_root_box) {
   double t0 = ray.t_min, t1 = ray.t_max;
-  if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) return false;
+  if (in_root_box) {
+    t0 = in_root_box->t0;
+    t1 = in_root_box->t1;
+  } else if (!clip_to_box(tree.nodes[0].box, slabs, t0, t1)) {
+    return false;
+  }
   const SpanTolerance tol = known_tol ? *known_tol : tolerance_for_ray(ray.origin, ray.dir);
   // The union's first entry is its children's earliest; a tie goes as the
   // span merge has it (union_tie). A child is searched up to

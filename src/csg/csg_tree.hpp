@@ -217,15 +217,21 @@ class CsgEvaluator {
                           bool any_only, Span& hit);
   // The solid's first hit (any_only: whether there is one); `wray` is made
   // when a traversal needs it.
-  // `tol`, when not null, is tolerance_for_ray of this ray, already known.
+  // `tol`, when not null, is tolerance_for_ray of this ray, already known;
+  // `in_root_box`, when not null, the ray's range clipped to the root's box
+  // (clip_to_box of [t_min, t_max]), known to meet it.
+  struct Range {
+    double t0, t1;
+  };
   bool solid_first_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
                        Span& hit, bool any_only = false, uint32_t* occluder = nullptr,
-                       const SpanTolerance* tol = nullptr, const LightBuffer* light = nullptr);
+                       const SpanTolerance* tol = nullptr, const LightBuffer* light = nullptr,
+                       const Range* in_root_box = nullptr);
   // Closest-hit (any_only: any-hit) traversal of the root union's wide BVH
   // (with a light buffer that answers for the ray: its cell's items instead).
   bool root_union_hit(const CsgTree& tree, const RayD& ray, const RaySlabs& slabs, LazyWideRay& wray,
                       bool any_only, Span& hit, uint32_t* occluder, const SpanTolerance* tol,
-                      const LightBuffer* light);
+                      const LightBuffer* light, const Range* in_root_box);
   // The next child of a BVH union whose box the ray meets within [t0, t1],
   // nearest boxes first; kNoChild when there is none left.
   static constexpr uint32_t kNoChild = 0xffffffffu;
