@@ -190,10 +190,19 @@ class SceneBuilder {
   }
 
   void build() {
-    // At most one primitive per node: no reallocation (each a copy of
-    // every primitive so far) while they are added.
-    out_.tree.primitives.reserve(ast_.nodes.size());
-    out_.primitive_info.reserve(ast_.nodes.size());
+    // Primitives come from leaves, and from extrusions (a revolution's
+    // wedge adds two half-spaces) and nodes OpenSCAD meshes: reserved so
+    // that none is copied as they are added, and no more (half the nodes of
+    // an NFF scene are the spheres' translations).
+    size_t makers = 0;
+    for (const scad::Node& n : ast_.nodes) {
+      if (n.children.empty())
+        ++makers;
+      else if (n.name == "rotate_extrude" || n.name == "linear_extrude" || is_meshed_by_openscad(n.name))
+        makers += 2;
+    }
+    out_.tree.primitives.reserve(makers);
+    out_.primitive_info.reserve(makers);
     out_.materials.push_back(Material{});
     out_.textures.push_back(Texture{});
     build_nodes_.push_back({});  // the root: an implicit union of the top-level statements
