@@ -1353,8 +1353,13 @@ class SceneBuilder {
       Args args(n, {"R", "r"});
       last_facets_ = args.facets();
       const double R = args.number("R", 2), r = args.number("r", 1);
-      if (!(R > 0)) throw Error(args.get("R") ? args.get("R")->loc : n.loc, "torus(): 'R' must be positive");
-      if (!(r > 0)) throw Error(args.get("r") ? args.get("r")->loc : n.loc, "torus(): 'r' must be positive");
+      // At the argument when given, else at the node.
+      auto at = [&](std::string_view name) {
+        const Value* v = args.get(name);
+        return v ? v->loc : n.loc;
+      };
+      if (!(R > 0)) throw Error(at("R"), "torus(): 'R' must be positive");
+      if (!(r > 0)) throw Error(at("r"), "torus(): 'r' must be positive");
       prim.type = PrimitiveType::kTorus;
       prim.p[0] = R;
       prim.p[1] = r;
