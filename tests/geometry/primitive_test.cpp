@@ -1,5 +1,7 @@
 // Every primitive against analytic hits, spans and normals, through the
 // public API (so transforms and the CSG evaluator are on the path too).
+#include "geometry/primitive.hpp"
+
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -7,7 +9,6 @@
 #include <random>
 
 #include "geometry/mesh.hpp"
-#include "geometry/primitive.hpp"
 #include "support/scene_helpers.hpp"
 
 namespace raycast {

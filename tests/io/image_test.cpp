@@ -263,7 +263,8 @@ class ImagePngChannels : public ::testing::TestWithParam<int> {};
 // Writes w x h pixels of `channels` 8-bit samples to `path` and checks that
 // reading them back gives the same codes (grey spread to RGB, opaque alpha
 // added where there was none).
-void expect_png8_round_trip(const std::string& path, int w, int h, int channels, const std::vector<uint8_t>& data) {
+void expect_png8_round_trip(const std::string& path, int w, int h, int channels,
+                            const std::vector<uint8_t>& data) {
   write_png8(path, w, h, channels, data.data());
   const ImageF image = read_png(path);
   ASSERT_EQ(image.width, w);

@@ -149,8 +149,9 @@ TEST(Render, LightBuffersChangeNoPixel) {
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j)
       for (int k = 0; k < 6; ++k)
-        text += fmt::format("  translate([{}, {}, {}]) {}\n", i - 2.5, j - 2.5, k - 2.5,
-                            (i + j + k) % 3 ? fmt::format("sphere({});", 0.3 + 0.02 * k) : "cube(0.45, center = true);");
+        text += fmt::format(
+            "  translate([{}, {}, {}]) {}\n", i - 2.5, j - 2.5, k - 2.5,
+            (i + j + k) % 3 ? fmt::format("sphere({});", 0.3 + 0.02 * k) : "cube(0.45, center = true);");
   text += "}\n";
   const Scene scene = Scene::from_string(text, "grid.csg");
   RenderOptions o;
