@@ -198,7 +198,7 @@ class SceneBuilder {
     for (const scad::Node& n : ast_.nodes) {
       if (n.children.empty())
         ++makers;
-      else if (n.name == "rotate_extrude" || n.name == "linear_extrude" || is_meshed_by_openscad(n.name))
+      else if (is_extrusion(n.name) || is_meshed_by_openscad(n.name))
         makers += 2;
     }
     out_.tree.primitives.reserve(makers);
@@ -247,6 +247,9 @@ class SceneBuilder {
   static bool is_meshed_by_openscad(std::string_view name) {
     static constexpr std::string_view kMeshed[] = {"hull", "minkowski", "surface", "roof"};
     return std::find(std::begin(kMeshed), std::end(kMeshed), name) != std::end(kMeshed);
+  }
+  static bool is_extrusion(std::string_view name) {
+    return name == "linear_extrude" || name == "rotate_extrude";
   }
   // 2-D nodes; the exact ones (is_exact_2d) become extruded primitives.
   static bool is_2d(std::string_view name) {
@@ -389,7 +392,7 @@ class SceneBuilder {
       add_build_node(p, BuildNode{CsgKind::kEmpty, false, 0, {}});
       return;
     }
-    if (name == "linear_extrude" || name == "rotate_extrude") {
+    if (is_extrusion(name)) {
       extrusion(p, n, state);
       return;
     }
@@ -555,8 +558,7 @@ class SceneBuilder {
         if (lo >= 0 && hi > 0) scan.positive_leaves = true;
         if (hi <= 0 && lo < 0) scan.negative_leaves = true;
         if (lo < 0 && hi > 0) scan.crossing_leaves = true;
-      } else if (name != "import" &&
-                 (is_primitive_name(name) || name == "linear_extrude" || name == "rotate_extrude")) {
+      } else if (name != "import" && (is_primitive_name(name) || is_extrusion(name))) {
         throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects (circle, square, "
                                        "polygon, text, ...) and 2-D operations",
                                        name, extrusion.name));
