@@ -1356,8 +1356,8 @@ class SceneBuilder {
       last_facets_ = args.facets();
       const double R = args.number("R", 2), r = args.number("r", 1);
       // At the argument when given, else at the node.
-      auto at = [&](std::string_view name) {
-        const Value* v = args.get(name);
+      auto at = [&](std::string_view arg) {
+        const Value* v = args.get(arg);
         return v ? v->loc : n.loc;
       };
       if (!(R > 0)) throw Error(at("R"), "torus(): 'R' must be positive");
