@@ -64,6 +64,10 @@ class AstWriter {
   }
   static scad::Value vec(const Vec3& p) { return vector({number(p.x), number(p.y), number(p.z)}); }
 
+  // Room for `more` nodes: the tree is built in one go, and growing the
+  // vector of a sphereflake's nodes moved each several times.
+  void reserve(size_t more) { ast_.nodes.reserve(ast_.nodes.size() + more); }
+
   scad::Ast take() { return std::move(ast_); }
 
  private:
@@ -145,6 +149,8 @@ scad::Ast nff_to_ast(const NffScene& nff, const std::string& file_name) {
   for (const NffCone& c : nff.cones) used[c.material] = true;
   for (const NffPolygon& p : nff.polygons) used[p.material] = true;
   std::vector<int> block(count, -1);
+  // A block and a surface per material, two nodes per sphere and per cone.
+  w.reserve(2 * count + 2 * nff.spheres.size() + 2 * nff.cones.size());
   for (size_t m = 0; m < count; ++m)
     if (used[m]) block[m] = material(w, nff.materials[m]);
   for (const NffSphere& s : nff.spheres) {

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,8 @@
 #include <numbers>
 #include <optional>
 #include <set>
+#include <span>
+#include <stdexcept>
 #include <string_view>
 #include <unordered_map>
 
@@ -55,8 +58,9 @@ std::string describe(const Value& v) {
 class Args {
  public:
   Args(const scad::Node& node, std::initializer_list<std::string_view> params) : node_(node) {
+    if (params.size() > kMaxParams) throw std::logic_error("Args: more parameters than kMaxParams");
     size_t next = 0;
-    std::vector<std::string_view> names(params);
+    const std::span<const std::string_view> names(params.begin(), params.size());
     for (const scad::Argument& arg : node.args) {
       std::string_view name = arg.name;
       if (name.empty()) {
@@ -77,14 +81,14 @@ class Args {
         throw Error(arg.loc, fmt::format("unknown argument '{}' for {}() (it takes: {})", name, node.name,
                                          known.empty() ? "no arguments" : known));
       }
-      for (const auto& [bound, v] : bound_)
+      for (const auto& [bound, v] : bound())
         if (bound == name) throw Error(arg.loc, fmt::format("argument '{}' given twice", name));
-      bound_.emplace_back(name, &arg.value);
+      bound_[bound_count_++] = {name, &arg.value};  // at most one per parameter: within kMaxParams
     }
   }
 
   const Value* get(std::string_view name) const {
-    for (const auto& [bound, v] : bound_)
+    for (const auto& [bound, v] : bound())
       if (bound == name && v->kind != Value::Kind::Undef) return v;
     return nullptr;
   }
@@ -139,8 +143,16 @@ class Args {
   const scad::Node& node() const { return node_; }
 
  private:
+  // Bound in place, not in a vector: an Args is made for nearly every node
+  // (its two allocations were 3.5 % of loading SPD balls-4's 14,763 nodes).
+  static constexpr size_t kMaxParams = 16;  // material() has the most, 15
+  std::span<const std::pair<std::string_view, const Value*>> bound() const {
+    return {bound_.data(), bound_count_};
+  }
+
   const scad::Node& node_;
-  std::vector<std::pair<std::string_view, const Value*>> bound_;
+  std::array<std::pair<std::string_view, const Value*>, kMaxParams> bound_{};
+  size_t bound_count_ = 0;
   std::map<std::string, double> facets_;
 };
 
@@ -264,7 +276,10 @@ class SceneBuilder {
            name == "mirror";
   }
 
-  static bool is_group(const scad::Node& n) { return n.name == "group" || n.name == "union"; }
+  static bool is_group(const scad::Node& n) {
+    const std::string_view name = n.name;
+    return name == "group" || name == "union";
+  }
   static bool is_setting(std::string_view name) {
     return name == "camera" || name == "light" || name == "background";
   }
@@ -322,7 +337,7 @@ class SceneBuilder {
     if (n.modifiers.find('!') != std::string::npos && !show_only_ && !setting)
       show_only_ = static_cast<uint32_t>(build_nodes_.size());
 
-    const std::string& name = n.name;
+    const std::string_view name = n.name;
     if (n.modifiers.find('%') != std::string::npos && !state.background) {
       // OpenSCAD's background modifier: drawn as a grey ghost, weighed by
       // nothing (Scene's mass and queries leave it out).
@@ -468,7 +483,7 @@ class SceneBuilder {
   }
 
   Mat4 transform_of(const scad::Node& n) const {
-    const std::string& name = n.name;
+    const std::string_view name = n.name;
     if (name == "multmatrix") return multmatrix(Args(n, {"m"}));
     if (name == "translate") {
       Args args(n, {"v"});
@@ -537,7 +552,7 @@ class SceneBuilder {
       stack.pop_back();
       const scad::Node& n = ast_.nodes[static_cast<size_t>(it.node)];
       if (is_disabled(n)) continue;
-      const std::string& name = n.name;
+      const std::string_view name = n.name;
       Affine2 frame = it.frame;
       if (name == "difference" || name == "intersection") scan.cuts = true;
       if (is_transform(name)) {
@@ -1291,7 +1306,7 @@ class SceneBuilder {
     local_offset_ = Mat4::identity();
     last_facets_.clear();
     Primitive prim;
-    const std::string& name = n.name;
+    const std::string_view name = n.name;
     if (name == "cube") {
       Args args(n, {"size", "center"});
       last_facets_ = args.facets();
