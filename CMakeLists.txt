@@ -38,13 +38,42 @@ if(RAYCAST_NATIVE)
   target_compile_options(raycast_options INTERFACE -march=native)
 endif()
 
-file(GLOB_RECURSE RAYCAST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
-add_library(raycast STATIC ${RAYCAST_SOURCES})
+# The library's layers (cmake/layers.txt): one OBJECT library per module
+# under src/, linked to the modules it uses as written there, all folded into
+# the one installed raycast::raycast. scripts/check_layers.py checks every
+# #include against the same graph before anything compiles, so an upward
+# include fails the build (and the test layers.includes).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+option(RAYCAST_LAYER_CHECK "Fail the build on an include against cmake/layers.txt" ON)
+if(RAYCAST_LAYER_CHECK)
+  add_custom_target(raycast_layer_check ALL
+    COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --root ${PROJECT_SOURCE_DIR}
+    COMMENT "Checking includes against cmake/layers.txt" VERBATIM)
+else()
+  add_custom_target(raycast_layer_check)
+endif()
+file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/layers.txt RAYCAST_LAYER_LINES REGEX "^[a-z_]+:")
+set(RAYCAST_MODULE_OBJECTS)
+foreach(line IN LISTS RAYCAST_LAYER_LINES)
+  string(REGEX MATCH "^([a-z_]+):(.*)$" _ "${line}")
+  set(module ${CMAKE_MATCH_1})
+  string(REGEX REPLACE "#.*$" "" uses "${CMAKE_MATCH_2}")
+  separate_arguments(uses)
+  file(GLOB_RECURSE module_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${module}/*.cpp)
+  add_library(raycast_${module} OBJECT ${module_sources})
+  add_dependencies(raycast_${module} raycast_layer_check)
+  target_include_directories(raycast_${module} PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(raycast_${module} PRIVATE raycast_options PUBLIC fmt::fmt TBB::tbb PNG::PNG)
+  foreach(used IN LISTS uses)
+    target_link_libraries(raycast_${module} PUBLIC raycast_${used})
+  endforeach()
+  list(APPEND RAYCAST_MODULE_OBJECTS $<TARGET_OBJECTS:raycast_${module}>)
+endforeach()
+add_library(raycast STATIC ${RAYCAST_MODULE_OBJECTS})
 add_library(raycast::raycast ALIAS raycast)
 target_include_directories(raycast
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fmt TBB::tbb PNG::PNG)
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> PUBLIC fmt::fmt TBB::tbb PNG::PNG)
 
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
@@ -74,6 +103,12 @@ if(RAYCAST_BUILD_TESTS)
   add_dependencies(raycast_tests raycast_cli)
   include(GoogleTest)
   gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
+  # The layer check on the tree, and on a copy with one upward include added,
+  # which it must refuse.
+  add_test(NAME layers.includes COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+                                        --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME layers.refuses_an_upward_include
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/upward_include_test.sh ${PROJECT_SOURCE_DIR})
   add_test(NAME install.find_package
            COMMAND ${PROJECT_SOURCE_DIR}/tests/install/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    "${CMAKE_CXX_FLAGS}")

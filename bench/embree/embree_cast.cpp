@@ -180,19 +180,19 @@ Geometry collect(const raycast::Scene& scene) {
       }
       case PrimitiveType::kSphere: {
         const Vec3 c = m.point({0, 0, 0});
-        const double r = prim.p[0] * similarity_scale(m);
+        const double r = prim.params.sphere.radius * similarity_scale(m);
         g.spheres.insert(g.spheres.end(), {static_cast<float>(c.x), static_cast<float>(c.y),
                                            static_cast<float>(c.z), static_cast<float>(r)});
         break;
       }
       case PrimitiveType::kCylinder: {
         const double s = similarity_scale(m);
-        const Vec3 a = m.point({0, 0, 0}), b = m.point({0, 0, prim.p[0]});
+        const Vec3 a = m.point({0, 0, 0}), b = m.point({0, 0, prim.params.cylinder.height});
         g.cone_vertices.insert(
             g.cone_vertices.end(),
             {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z),
-             static_cast<float>(prim.p[1] * s), static_cast<float>(b.x), static_cast<float>(b.y),
-             static_cast<float>(b.z), static_cast<float>(prim.p[2] * s)});
+             static_cast<float>(prim.params.cylinder.r_bottom * s), static_cast<float>(b.x), static_cast<float>(b.y),
+             static_cast<float>(b.z), static_cast<float>(prim.params.cylinder.r_top * s)});
         break;
       }
       default:

@@ -263,7 +263,7 @@ void build_union_bvhs(CsgTree& tree, uint32_t min_children) {
         tree.root_spheres[i].translation_only = m[0][0] == 1 && m[0][1] == 0 && m[0][2] == 0 &&
                                                 m[1][0] == 0 && m[1][1] == 1 && m[1][2] == 0 &&
                                                 m[2][0] == 0 && m[2][1] == 0 && m[2][2] == 1;
-        tree.root_spheres[i].radius = prim.p[0];
+        tree.root_spheres[i].radius = prim.params.sphere.radius;
         tree.root_spheres[i].primitive = child.primitive;
       }
     }

@@ -12,7 +12,7 @@
 
 #include "accel/bvh.hpp"
 #include "accel/light_buffer.hpp"
-#include "csg/span_list.hpp"
+#include "spans/span_list.hpp"
 #include "geometry/primitive.hpp"
 
 namespace raycast {

@@ -1,6 +1,15 @@
 // Primitive solids: one flat record per primitive, dispatched by a switch
 // (no virtual call per primitive on the per-ray path).
 //
+// Everything about one kind of primitive lives in its own file pair under
+// geometry/primitives/ (its parameters, construction from scene-language
+// arguments, crossings with a ray, normal, inside test, texture coordinates,
+// face names, what edges need to know); this header lists the kinds once
+// (RAYCAST_PRIMITIVE_KINDS) and the functions below dispatch on the record's
+// tag to them, the tagged dispatch of pbrt-v4. Adding a kind: a new file pair,
+// one include and one line in the list below, and its tests
+// (docs/architecture.md, "Adding a primitive kind").
+//
 // Each primitive lives in its own local frame with a cached affine transform;
 // a ray is mapped into that frame without renormalising, so local t equals
 // world t (Roth's combined transforms).
@@ -9,38 +18,58 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
-#include "csg/span_list.hpp"
 #include "geometry/mesh.hpp"
-#include "geometry/revolve.hpp"
+#include "geometry/primitive_kind.hpp"
+#include "geometry/primitives/block.hpp"
+#include "geometry/primitives/cylinder.hpp"
+#include "geometry/primitives/halfspace.hpp"
+#include "geometry/primitives/mesh_solid.hpp"
+#include "geometry/primitives/quadric.hpp"
+#include "geometry/primitives/revolve.hpp"
+#include "geometry/primitives/sphere.hpp"
+#include "geometry/primitives/torus.hpp"
 #include "math/box.hpp"
+#include "spans/span_list.hpp"
 
 namespace raycast {
 
+// Every kind: X(enumerator, kind type, member of PrimitiveParams).
+#define RAYCAST_PRIMITIVE_KINDS(X)         \
+  X(kBlock, BlockShape, block)             \
+  X(kSphere, SphereShape, sphere)          \
+  X(kCylinder, CylinderShape, cylinder)    \
+  X(kTorus, TorusShape, torus)             \
+  X(kHalfspace, HalfspaceShape, halfspace) \
+  X(kQuadric, QuadricShape, quadric)       \
+  X(kMesh, MeshShape, mesh)                \
+  X(kRevolve, RevolveShape, revolve)
+
 enum class PrimitiveType : uint8_t {
-  kBlock,      // local box [lo, hi]; faces 0..5 = -x, +x, -y, +y, -z, +z
-  kSphere,     // radius p[0] about the origin; face 0
-  kCylinder,   // z in [0, h=p[0]], radius p[1] at z=0, p[2] at z=h; faces side, bottom, top
-  kTorus,      // around Z, major radius p[0], minor p[1]; face 0
-  kHalfspace,  // { x : n·x <= offset }, n = p[0..2], offset = p[3]; face 0
-  kQuadric,    // POV-Ray's quadric A x² + B y² + C z² + D xy + E xz + F yz + G x + H y + I z + J < 0,
-               // p[0..9] = A..J, clipped by the local box; face 0 the quadric, 1..6 the box faces
-  kMesh,       // closed triangle mesh `mesh`; face = triangle index (Mesh::face_of gives the polygon)
-  kRevolve,    // solid of revolution of profile `mesh` (CsgTree::profiles) around Z; face = profile edge
+#define RAYCAST_KIND_ENUMERATOR(e, K, m) e,
+  RAYCAST_PRIMITIVE_KINDS(RAYCAST_KIND_ENUMERATOR)
+#undef RAYCAST_KIND_ENUMERATOR
 };
 
-std::string_view primitive_type_name(PrimitiveType type);
-/// The name of a face of a primitive type ("side", "+x", "face 3", ...).
-std::string face_name(PrimitiveType type, uint32_t face);
+/// The parameters of a primitive, as its kind's named struct; only the
+/// member of the primitive's own kind is ever written or read.
+union PrimitiveParams {
+#define RAYCAST_KIND_MEMBER(e, K, m) K::Params m;
+  RAYCAST_PRIMITIVE_KINDS(RAYCAST_KIND_MEMBER)
+#undef RAYCAST_KIND_MEMBER
+  PrimitiveParams() : quadric{} {}  // the largest member, zeroed: the whole record starts zero
+};
 
 struct Primitive {
   PrimitiveType type = PrimitiveType::kSphere;
   Transform xf;   // world_from_local and local_from_world
   Box local_box;  // local bounds (infinite for a half-space)
   Box world_box;  // world bounds, from local_box under xf
-  double p[10] = {};
+  PrimitiveParams params;
   uint32_t mesh = 0;      // kMesh: index into the scene's meshes; kRevolve: into its profiles
   uint32_t material = 0;  // index into the scene's materials
   uint32_t node = 0;      // the scene node it came from (names, paths, source location)
@@ -54,60 +83,83 @@ struct Primitive {
   Vec3 nudge;
 };
 
-/// The world direction of that infinitesimal move (no component zero, no
-/// two alike, so no axis-aligned face is left undecided).
-inline constexpr Vec3 kWorldNudge{0.5773502691896258, 0.4472135954999579, 0.6830127018922193};
+/// A world point in the primitive's local frame.
+inline Vec3 to_local_point(const Primitive& prim, const Vec3& world_p) {
+  return prim.xf.local_from_world.point(world_p);
+}
+/// A local-frame normal in the world frame (the inverse transpose), unit.
+inline Vec3 normal_to_world(const Primitive& prim, const Vec3& local_n) {
+  return prim.xf.normal_to_world(local_n);
+}
 
-/// Whether a ray lying in the plane coordinate == bound of the local frame,
-/// moved along `nudge`, lies on the inside of a lower (lo) or upper bound.
-inline bool nudged_inside(double nudge, bool lower_bound) { return lower_bound ? nudge > 0 : nudge < 0; }
+template <class Kind>
+Box KindDefaults<Kind>::world_bounds(const Primitive& prim) {
+  return transform_box(prim.xf.world_from_local, prim.local_box);
+}
 
-/// The shared shape data that primitives refer to by index (Primitive::mesh):
-/// the meshes of kMesh and the profiles of kRevolve. Two spans, cheap to pass
-/// by value; a CsgTree gives its own with CsgTree::shapes() (pass that, never
-/// the tree's meshes alone: a revolve would find no profile and be empty).
-struct PrimitiveShapes {
-  std::span<const Mesh> meshes;
-  std::span<const RevolveProfile> profiles;
+/// What a node's arguments make: nothing (an empty solid: a zero size), a
+/// primitive, or the polygons OpenSCAD would mesh it into ($fn and --facets).
+struct MadePrimitive {
+  enum class What : uint8_t { kNothing, kPrimitive, kFacets };
+  What what = What::kNothing;
+  Primitive prim;                        // kPrimitive: its type, params and local_box
+  Mat4 local_offset = Mat4::identity();  // kPrimitive: before the node's transform (a centred cylinder)
+  MeshData facets;                       // kFacets
 
-  PrimitiveShapes() = default;
-  explicit PrimitiveShapes(const std::vector<Mesh>& m) : meshes(m) {}
-  PrimitiveShapes(const std::vector<Mesh>& m, const std::vector<RevolveProfile>& p)
-      : meshes(m), profiles(p) {}
+  static MadePrimitive nothing() { return {}; }
+  static MadePrimitive primitive(const Primitive& p, const Mat4& offset = Mat4::identity()) {
+    MadePrimitive m;
+    m.what = What::kPrimitive;
+    m.prim = p;
+    m.local_offset = offset;
+    return m;
+  }
+  static MadePrimitive faceted(MeshData mesh) {
+    MadePrimitive m;
+    m.what = What::kFacets;
+    m.facets = std::move(mesh);
+    return m;
+  }
 };
 
-/// The one span of the local ray o + t·d inside the sphere of radius r about
-/// the origin, cut to [t0, t1], before the tolerance test; false when there
-/// is none. `a` is dot(d, d) and `inv_a` 1 / a: a ray's root spheres share
-/// them (one division per ray, not two per sphere: the divisions and the
-/// square root are this test's latency). Inline: the root union's compact
-/// spheres call it per ray too, and must get the same bits as first_span.
-/// The distance from the centre to the line comes from the nearest point,
-/// not from b² − 4ac, which loses the digits far from the sphere (Haines et
-/// al., "Precision Improvements for Ray/Sphere Intersection", Ray Tracing
-/// Gems 2019).
-inline bool sphere_span(double r, uint32_t id, const Vec3& o, const Vec3& d, double a, double inv_a,
-                        double t0, double t1, Span& out) {
-  const double od = dot(o, d), oo = dot(o, o);
-  // A line that passes well clear of the sphere is refused before the
-  // square root: a² times the squared distance from the centre is
-  // oo·a − od², and beyond a relative 1e-10 of the terms (rounding is some
-  // 1e-16 of them) the test below fails too.
-  if (oo * a - od * od - r * r * a > 1e-10 * (oo * a + r * r * a)) return false;
-  const double tc = -od * inv_a;
-  const Vec3 nearest = o + tc * d;
-  const double h2 = r * r - dot(nearest, nearest);
-  if (!(h2 > 0)) return false;
-  const double half = std::sqrt(h2 * inv_a);
-  out = {tc - half, tc + half, {id, 0}, {id, 0}};
-  clip_span(out, t0, t1);
-  return out.t_in < out.t_out;
+/// Calls f(Kind{}) with the kind type of `type`: the one switch over kinds.
+template <class F>
+decltype(auto) dispatch_kind(PrimitiveType type, F&& f) {
+  switch (type) {
+#define RAYCAST_KIND_CASE(e, K, m) \
+  case PrimitiveType::e:           \
+    return f(K{});
+    RAYCAST_PRIMITIVE_KINDS(RAYCAST_KIND_CASE)
+#undef RAYCAST_KIND_CASE
+  }
+  return f(SphereShape{});  // not reached: every enumerator has a case
 }
-inline bool sphere_span(double r, uint32_t id, const Vec3& o, const Vec3& d, double t0, double t1,
-                        Span& out) {
-  const double a = dot(d, d);
-  return sphere_span(r, id, o, d, a, 1 / a, t0, t1, out);
+
+/// Calls f(Kind{}) for every kind, in the list's order.
+template <class F>
+void for_each_kind(F&& f) {
+#define RAYCAST_KIND_VISIT(e, K, m) f(K{});
+  RAYCAST_PRIMITIVE_KINDS(RAYCAST_KIND_VISIT)
+#undef RAYCAST_KIND_VISIT
 }
+
+/// The scene-language name of a kind ("cube", "sphere", ..., "polyhedron").
+std::string_view primitive_type_name(PrimitiveType type);
+/// The name of a face of a primitive type ("side", "+x", "triangle 3", ...).
+std::string face_name(PrimitiveType type, uint32_t face);
+/// The name of a face of this primitive as a user sees it: a mesh's face is
+/// the polygon its triangle came from ("polygon 2").
+std::string face_name(const Primitive& prim, PrimitiveShapes shapes, uint32_t face);
+/// The face a user (and edges) sees: the polygon of a mesh's triangle, else `face`.
+uint32_t visible_face(const Primitive& prim, PrimitiveShapes shapes, uint32_t face);
+/// Whether the kind's faces are facets of a tessellated surface (a mesh).
+bool tessellated(PrimitiveType type);
+/// Whether the face is flat (a plane): edges compares planes across pixels.
+bool planar_face(const Primitive& prim, PrimitiveShapes shapes, uint32_t face);
+
+/// The primitive's world bounds (prim.world_box is set from them); needs
+/// xf and local_box.
+Box primitive_world_bounds(const Primitive& prim);
 
 /// Fills `out` with every span of the world ray inside the primitive with t in
 /// [t0, t1]; a span cut off by t0 or t1 has SurfaceRef::kNone at that end.
@@ -126,5 +178,9 @@ Vec3 primitive_normal(const Primitive& prim, PrimitiveShapes shapes, uint32_t fa
 /// Inside test in the local frame (used by tests and by classification of
 /// sub-intervals): true when the local point is strictly inside.
 bool primitive_contains_local(const Primitive& prim, PrimitiveShapes shapes, const Vec3& p);
+
+/// Analytic texture coordinates of a point on face `face` of `prim`, given in
+/// the primitive's LOCAL frame (each kind's mapping: render/texture.hpp).
+Uv primitive_uv(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& local_point);
 
 }  // namespace raycast

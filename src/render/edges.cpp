@@ -85,26 +85,6 @@ struct Caster {
   uint64_t rays = 0;
 };
 
-bool planar_face(const Primitive& prim, const PrimitiveShapes& shapes, uint32_t face) {
-  switch (prim.type) {
-    case PrimitiveType::kBlock:
-    case PrimitiveType::kHalfspace:
-    case PrimitiveType::kMesh:
-      return true;
-    case PrimitiveType::kCylinder:
-    case PrimitiveType::kQuadric:
-      return face != 0;  // caps / clipping-box faces
-    case PrimitiveType::kSphere:
-    case PrimitiveType::kTorus:
-      return false;
-    case PrimitiveType::kRevolve: {  // an edge of constant z sweeps a plane
-      const auto& edges = shapes.profiles[prim.mesh].edges;
-      return face < edges.size() && edges[face].kind == RevolveEdge::Kind::kAnnulus;
-    }
-  }
-  return false;
-}
-
 Box bounded_part(const Scene::Impl& s) {
   Box b;
   for (const Primitive& p : s.tree.primitives)
@@ -147,7 +127,7 @@ class EdgeFinder {
         arena_(options.threads > 0 ? options.threads : tbb::info::default_concurrency()),
         step_(options.step > 0 ? options.step : std::max(8, std::max(w_, h_) / 128)) {
     cos_crease_ = std::cos(o_.crease_degrees * std::numbers::pi / 180);
-    for (const Primitive& p : scene_.tree.primitives) mesh_.push_back(p.type == PrimitiveType::kMesh);
+    for (const Primitive& p : scene_.tree.primitives) mesh_.push_back(tessellated(p.type));
     // The width of a pixel at unit distance (perspective) or in world units (orthographic).
     pixel_size_ =
         camera_.orthographic ? camera_.height / h_ : 2 * std::tan(camera_.fov * std::numbers::pi / 360) / h_;
@@ -239,7 +219,7 @@ class EdgeFinder {
     Vec3 n = normalize(primitive_normal(prim, scene_.tree.shapes(), ref.face, p));
     if ((dot(n, d) > 0) == entry) n = -n;
     l.primitive = ref.primitive;
-    l.face = prim.type == PrimitiveType::kMesh ? scene_.tree.meshes[prim.mesh].face_of(ref.face) : ref.face;
+    l.face = visible_face(prim, scene_.tree.shapes(), ref.face);
     l.n[0] = static_cast<float>(n.x);
     l.n[1] = static_cast<float>(n.y);
     l.n[2] = static_cast<float>(n.z);
@@ -1005,7 +985,7 @@ class EdgeFinder {
   CameraRays rays_;
   int w_, h_;
   double cos_crease_ = 0, plane_tol_ = 0, pixel_size_ = 0;
-  std::vector<uint8_t> mesh_;  // per primitive: a polyhedron
+  std::vector<uint8_t> mesh_;  // per primitive: its faces tessellate a surface (a polyhedron)
   tbb::task_arena arena_;
   int step_;  // the sparse grid's spacing
   tbb::enumerable_thread_specific<Caster> casters_;

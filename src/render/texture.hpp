@@ -16,10 +16,6 @@
 
 namespace raycast {
 
-struct Uv {
-  double u = 0, v = 0;
-};
-
 /// Analytic texture coordinates of a point on face `face` of `prim`, given in
 /// the primitive's LOCAL frame. Never NaN for finite input; points slightly
 /// off the surface (rounding) are projected onto it or clamped into range.
@@ -64,7 +60,7 @@ struct Uv {
 ///    (zmax - zmin) over the profile's z range, or r / rmax on an annulus
 ///    (an edge of constant z).
 /// An unknown face or a mesh or profile index out of range gives (0, 0).
-Uv primitive_uv(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& local_point);
+/// (primitive_uv itself is in geometry/primitive.hpp, each kind's in its file.)
 
 /// A surface pattern on top of a material's colour.
 struct Texture {

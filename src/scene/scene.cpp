@@ -192,9 +192,7 @@ const PrimitiveInfo& Scene::primitive(int index) const {
 }
 std::string Scene::face_name(int primitive, int face) const {
   const Primitive& prim = impl_->tree.primitives.at(static_cast<size_t>(primitive));
-  if (prim.type == PrimitiveType::kMesh)
-    return "polygon " + std::to_string(impl_->tree.meshes[prim.mesh].face_of(static_cast<uint32_t>(face)));
-  return raycast::face_name(prim.type, static_cast<uint32_t>(face));
+  return raycast::face_name(prim, impl_->tree.shapes(), static_cast<uint32_t>(face));
 }
 const std::vector<Material>& Scene::materials() const { return impl_->materials; }
 const std::vector<Light>& Scene::lights() const { return impl_->lights; }

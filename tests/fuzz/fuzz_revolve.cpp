@@ -20,7 +20,7 @@
 
 #include "csg/csg_tree.hpp"
 #include "geometry/primitive.hpp"
-#include "geometry/revolve.hpp"
+#include "geometry/primitives/revolve_profile.hpp"
 
 namespace raycast::fuzz {
 namespace {

@@ -1,7 +1,7 @@
 // The solid of revolution (PrimitiveType::kRevolve) against analytic truths,
 // against the cylinder/cone primitive and CSG of cylinders span for span,
 // and against brute-force point classification along random rays.
-#include "geometry/revolve.hpp"
+#include "geometry/primitives/revolve_profile.hpp"
 
 #include <gtest/gtest.h>
 
@@ -40,9 +40,7 @@ struct Rig {
   uint32_t cylinder(double h, double r1, double r2, const Mat4& m = Mat4::identity()) {
     Primitive p;
     p.type = PrimitiveType::kCylinder;
-    p.p[0] = h;
-    p.p[1] = r1;
-    p.p[2] = r2;
+    p.params.cylinder = {h, r1, r2};
     const double r = std::max(r1, r2);
     p.local_box = {{-r, -r, 0}, {r, r, h}};
     return add(p, m);

@@ -1,4 +1,4 @@
-#include "geometry/torus_intersect.hpp"
+#include "geometry/primitives/torus_intersect.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,6 @@
 // NFF files as scenes: solids, surfaces, the view, lights and materials;
 // and the polygon triangulation that surfaces need.
+#include <cstring>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -149,7 +150,8 @@ TEST(NffScene, TreeIsTheSceneTextItStandsFor) {
         EXPECT_EQ(p.xf.world_from_local.m[r][c], q.xf.world_from_local.m[r][c]) << i;
         EXPECT_EQ(p.xf.local_from_world.m[r][c], q.xf.local_from_world.m[r][c]) << i;
       }
-    for (int k = 0; k < 10; ++k) EXPECT_EQ(p.p[k], q.p[k]) << i;
+    // The parameters, whatever the kind: every member is doubles, the record starts zeroed.
+    EXPECT_EQ(std::memcmp(&p.params, &q.params, sizeof p.params), 0) << i;
     EXPECT_EQ(from_nff->primitive_info[i].path, from_text->primitive_info[i].path) << i;
   }
   ASSERT_EQ(a.meshes.size(), b.meshes.size());

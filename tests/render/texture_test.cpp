@@ -21,7 +21,7 @@ const PrimitiveShapes kNoMeshes{};
 Primitive sphere(double r) {
   Primitive prim;
   prim.type = PrimitiveType::kSphere;
-  prim.p[0] = r;
+  prim.params.sphere.radius = r;
   prim.local_box = {{-r, -r, -r}, {r, r, r}};
   return prim;
 }
@@ -29,9 +29,7 @@ Primitive sphere(double r) {
 Primitive cylinder(double h, double r1, double r2) {
   Primitive prim;
   prim.type = PrimitiveType::kCylinder;
-  prim.p[0] = h;
-  prim.p[1] = r1;
-  prim.p[2] = r2;
+  prim.params.cylinder = {h, r1, r2};
   const double rmax = std::max(r1, r2);
   prim.local_box = {{-rmax, -rmax, 0}, {rmax, rmax, h}};
   return prim;
@@ -40,8 +38,7 @@ Primitive cylinder(double h, double r1, double r2) {
 Primitive torus(double major, double minor) {
   Primitive prim;
   prim.type = PrimitiveType::kTorus;
-  prim.p[0] = major;
-  prim.p[1] = minor;
+  prim.params.torus = {major, minor};
   const double e = major + minor;
   prim.local_box = {{-e, -e, -minor}, {e, e, minor}};
   return prim;
@@ -57,10 +54,7 @@ Primitive block(const Vec3& lo, const Vec3& hi) {
 Primitive halfspace(const Vec3& n, double offset) {
   Primitive prim;
   prim.type = PrimitiveType::kHalfspace;
-  prim.p[0] = n.x;
-  prim.p[1] = n.y;
-  prim.p[2] = n.z;
-  prim.p[3] = offset;
+  prim.params.halfspace = {{n.x, n.y, n.z}, offset};
   prim.local_box = Box::everything();
   return prim;
 }
@@ -70,7 +64,7 @@ Primitive quadric() {
   Primitive prim;
   prim.type = PrimitiveType::kQuadric;
   const double c[10] = {1, 0.25, 1, 0, 0, 0, 0, 0, 0, -1};
-  for (int i = 0; i < 10; ++i) prim.p[i] = c[i];
+  for (int i = 0; i < 10; ++i) prim.params.quadric.c[i] = c[i];
   prim.local_box = {{-0.5, -2, -1}, {1, 2, 1}};
   return prim;
 }
@@ -491,12 +485,13 @@ TEST(UvProperty, RandomPointsGiveFiniteUvInRange) {
     check_random_points("cylinder", c, kNoMeshes, {true, false, true, true},
                         [&](std::mt19937_64& rng, uint32_t& face) {
                           face = static_cast<uint32_t>(rng() % 3);
-                          const double h = c.p[0], theta = 2 * kPi * sample01(rng);
+                          const double h = c.params.cylinder.height, theta = 2 * kPi * sample01(rng);
                           if (face == 0) {
-                            const double z = h * sample01(rng), rho = c.p[1] + (c.p[2] - c.p[1]) * z / h;
+                            const double z = h * sample01(rng), rho = c.params.cylinder.r_bottom +
+                                               (c.params.cylinder.r_top - c.params.cylinder.r_bottom) * z / h;
                             return Vec3{rho * std::cos(theta), rho * std::sin(theta), z};
                           }
-                          const double rho = (face == 1 ? c.p[1] : c.p[2]) * std::sqrt(sample01(rng));
+                          const double rho = (face == 1 ? c.params.cylinder.r_bottom : c.params.cylinder.r_top) * std::sqrt(sample01(rng));
                           return Vec3{rho * std::cos(theta), rho * std::sin(theta), face == 1 ? 0 : h};
                         });
   }

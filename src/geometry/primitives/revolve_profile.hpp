@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "csg/span_list.hpp"
 #include "math/box.hpp"
+#include "spans/span_list.hpp"
 
 namespace raycast {
 

@@ -1,4 +1,4 @@
-#include "csg/span_list.hpp"
+#include "spans/span_list.hpp"
 
 #include <limits>
 

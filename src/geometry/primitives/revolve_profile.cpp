@@ -1,4 +1,4 @@
-#include "geometry/revolve.hpp"
+#include "geometry/primitives/revolve_profile.hpp"
 
 #include <fmt/format.h>
 

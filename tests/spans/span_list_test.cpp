@@ -1,6 +1,6 @@
 // Roth's classification tables: union, intersection and difference of two
 // span lists, checked case by case and against point sampling.
-#include "csg/span_list.hpp"
+#include "spans/span_list.hpp"
 
 #include <gtest/gtest.h>
 
