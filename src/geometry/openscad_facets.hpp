@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "io/mesh_io.hpp"  // MeshData: vertices, triangles, face_of
+#include "geometry/mesh_data.hpp"  // MeshData: vertices, triangles, face_of
 #include "math/vec.hpp"
 
 namespace raycast {

@@ -5,26 +5,14 @@
 // (FILE:LINE:COL for text, "at byte N" for binary data).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <vector>
 
-#include "math/vec.hpp"
+#include "geometry/mesh_data.hpp"  // MeshData, what the readers return
 
 namespace raycast {
-
-/// An indexed triangle mesh as read from a file. Polygons are fanned from
-/// their first vertex ([p0, p1, p2], [p0, p2, p3], ...), which keeps their
-/// winding; `face_of[i]` is the 0-based index, in the file, of the polygon
-/// (STL: facet) that triangle i came from.
-struct MeshData {
-  std::vector<Vec3> vertices;
-  std::vector<std::array<uint32_t, 3>> triangles;
-  std::vector<uint32_t> face_of;
-};
 
 enum class MeshFormat { kStl, kObj, kPly, kOff };
 

@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "csg/csg_tree.hpp"
+#include "geometry/mesh_data.hpp"
 #include "io/image.hpp"
-#include "io/mesh_io.hpp"
 #include "raycast/scene.hpp"
 #include "render/texture.hpp"
 
