@@ -13,6 +13,7 @@
 #include "io/image.hpp"
 #include "math/vec.hpp"
 #include "raycast/scene.hpp"
+#include "scene/texture_data.hpp"  // Texture, the pattern sampled here
 
 namespace raycast {
 
@@ -65,16 +66,6 @@ struct Uv {
 ///    (an edge of constant z).
 /// An unknown face or a mesh or profile index out of range gives (0, 0).
 Uv primitive_uv(const Primitive& prim, PrimitiveShapes shapes, uint32_t face, const Vec3& local_point);
-
-/// A surface pattern on top of a material's colour.
-struct Texture {
-  enum class Kind : uint8_t { kNone, kChecker, kGrid, kImage };
-  Kind kind = Kind::kNone;
-  Color color2{0.1, 0.1, 0.1, 1};  // the second colour of checker/grid
-  double scale = 8;                // pattern repeats per unit of u and v
-  double line_width = 0.05;        // grid lines, as a fraction of a cell
-  int image = -1;                  // kImage: index into the images vector passed to sample_texture
-};
 
 /// The colour at uv: `base` (the material colour) modulated by the pattern.
 ///  - kNone: base.

@@ -9,7 +9,7 @@
 #include "geometry/mesh_data.hpp"
 #include "io/image.hpp"
 #include "raycast/scene.hpp"
-#include "render/texture.hpp"
+#include "scene/texture_data.hpp"
 
 namespace raycast {
 
