@@ -42,23 +42,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "render/bounded_part.hpp"
 #include "render/edge_finder.hpp"
 
 namespace raycast {
 
 namespace edges {
-
-namespace {
-
-Box bounded_part(const Scene::Impl& s) {
-  Box b;
-  for (const Primitive& p : s.tree.primitives)
-    if (p.world_box.bounded()) b.extend(p.world_box);
-  if (b.empty()) b = Box{{-1, -1, -1}, {1, 1, 1}};
-  return b;
-}
-
-}  // namespace
 
 EdgeFinder::EdgeFinder(const Scene& scene, const EdgeOptions& options)
     : scene_(scene.impl()),
@@ -74,7 +63,8 @@ EdgeFinder::EdgeFinder(const Scene& scene, const EdgeOptions& options)
   // The width of a pixel at unit distance (perspective) or in world units (orthographic).
   pixel_size_ =
       camera_.orthographic ? camera_.height / h_ : 2 * std::tan(camera_.fov * std::numbers::pi / 360) / h_;
-  const Box b = bounded_part(scene_);
+  // Plane values n·p grow with the distance from the origin as well as the size.
+  const Box b = bounded_part(scene_, BoundedPart::kAllPrimitives);
   plane_tol_ = 1e-7 * (length(b.size()) + length(b.center())) + 1e-300;
 }
 

@@ -17,6 +17,7 @@
 
 #include "io/image.hpp"
 #include "raycast/render.hpp"
+#include "render/bounded_part.hpp"
 #include "render/camera_rays.hpp"
 #include "render/texture.hpp"
 #include "scene/scene_impl.hpp"
@@ -27,17 +28,6 @@ namespace {
 
 constexpr int kMaxSamples = 1024;
 constexpr int kTile = 16;
-
-// The bounded part of the scene: what an automatic view frames and what
-// sets the scale of the secondary-ray offset.
-Box bounded_part(const Scene::Impl& s) {
-  Box b;
-  for (const Primitive& p : s.tree.primitives)
-    if (p.world_box.bounded()) b.extend(p.world_box);
-  if (s.bounds.bounded && !s.bounds.empty) b = intersect(b, Box{s.bounds.lo, s.bounds.hi});
-  if (b.empty()) b = Box{{-1, -1, -1}, {1, 1, 1}};
-  return b;
-}
 
 // Splitmix64 (Steele, Lea, Flood 2014): a per-pixel stream from the pixel
 // index and the seed, never a shared generator.
@@ -234,7 +224,7 @@ class Renderer {
         rays_(camera_, options.width, options.height) {
     lighting_.lights = scene_.lights.empty() ? default_lights(rays_) : scene_.lights;
     lighting_.background = rgb(scene_.background);
-    const Box b = bounded_part(scene_);
+    const Box b = bounded_part(scene_, BoundedPart::kSolid);
     offset_ = 1e-7 * length(b.size()) + 1e-12;
   }
 
@@ -510,7 +500,7 @@ class Renderer {
 }  // namespace
 
 Camera automatic_camera(const Scene& scene, double aspect, bool orthographic, double fov) {
-  const Box b = bounded_part(scene.impl());
+  const Box b = bounded_part(scene.impl(), BoundedPart::kSolid);
   const Vec3 center = b.center();
   const double radius = std::max(0.5 * length(b.size()), 1e-300);
   // OpenSCAD's default view: rotated 55° about x and 25° about z, so the
