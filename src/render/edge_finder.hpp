@@ -42,6 +42,13 @@ inline constexpr int kJunctionReach = 2;  // junction cells this close (in cells
 // along the tangent, a few pixels from where the curves really meet.
 inline constexpr double kJoinReach = 6;
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Two unit normals whose dot product is above 1 - kParallelCosine (an angle
+// under about 0.08°, in float normals) are one orientation: flush faces.
+inline constexpr double kParallelCosine = 1e-6;
+// A layer's slope (depth change per unit across) is capped here, and its
+// cosine floored at kGrazingCosine: a ray grazing the surface.
+inline constexpr double kMaxSlope = 1e6;
+inline constexpr double kGrazingCosine = 1e-6;
 
 // One crossing of the solid's surface along a sample ray.
 struct Layer {
@@ -148,7 +155,7 @@ class EdgeFinder {
     // facets of a tessellated smooth surface, not edges.
     if (a.primitive == b.primitive && mesh_[a.primitive] && c >= cos_crease_) return depth_jump(a, b);
     // Flush faces of different primitives are one face of the solid.
-    const bool coplanar = !std::isnan(a.plane) && !std::isnan(b.plane) && c > 1 - 1e-6 &&
+    const bool coplanar = !std::isnan(a.plane) && !std::isnan(b.plane) && c > 1 - kParallelCosine &&
                           std::fabs(a.plane - b.plane) <= plane_tol_;
     return !coplanar;
   }

@@ -42,6 +42,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/tolerances.hpp"
 #include "render/bounded_part.hpp"
 #include "render/edge_finder.hpp"
 
@@ -65,7 +66,7 @@ EdgeFinder::EdgeFinder(const Scene& scene, const EdgeOptions& options)
       camera_.orthographic ? camera_.height / h_ : 2 * std::tan(camera_.fov * std::numbers::pi / 360) / h_;
   // Plane values n·p grow with the distance from the origin as well as the size.
   const Box b = bounded_part(scene_, BoundedPart::kAllPrimitives);
-  plane_tol_ = 1e-7 * (length(b.size()) + length(b.center())) + 1e-300;
+  plane_tol_ = kSceneRelativeTolerance * (length(b.size()) + length(b.center())) + kTinyScale;
 }
 
 EdgeDrawing EdgeFinder::run() {

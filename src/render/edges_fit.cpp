@@ -11,6 +11,17 @@
 
 namespace raycast {
 
+namespace {
+
+// Tolerances of the fitting, in pixels or relative, named for what they bound.
+constexpr double kFullTurnSlack = 1e-9;         // radians: an arc sweeping 2π less this is a whole ellipse
+constexpr double kSingularDeterminant = 1e-13;  // relative to the entries' size cubed: a singular 3×3 matrix
+constexpr double kDegenerateChord = 1e-9;       // pixels: a chord this short has no direction to measure from
+constexpr double kMinEllipseCondition = 1e-12;  // (4ac - b²) / |v|² at most this: not an ellipse
+constexpr double kDegenerateEnd = 1e-12;        // pixels: a line this short takes its fit's direction
+
+}  // namespace
+
 ImagePoint EdgeElement::at(double theta) const {
   const double c = std::cos(rotation), s = std::sin(rotation);
   const double x = rx * std::cos(theta), y = ry * std::sin(theta);
@@ -18,7 +29,7 @@ ImagePoint EdgeElement::at(double theta) const {
 }
 
 bool EdgeElement::closed() const {
-  return kind == Kind::kArc && std::fabs(sweep) >= 2 * std::numbers::pi - 1e-9;
+  return kind == Kind::kArc && std::fabs(sweep) >= 2 * std::numbers::pi - kFullTurnSlack;
 }
 
 namespace edges {
@@ -48,7 +59,7 @@ bool invert3(const Mat3& m, Mat3& inv) {
   double scale = 0;
   for (const auto& row : m)
     for (double v : row) scale = std::max(scale, std::fabs(v));
-  if (!(std::fabs(d) > 1e-13 * scale * scale * scale)) return false;
+  if (!(std::fabs(d) > kSingularDeterminant * scale * scale * scale)) return false;
   inv[0][0] = (m[1][1] * m[2][2] - m[1][2] * m[2][1]) / d;
   inv[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) / d;
   inv[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) / d;
@@ -136,7 +147,7 @@ int split_index(std::span<const ImagePoint> q, int i, int j) {
   double best_d = -1;
   for (int k = i + 1; k < j; ++k) {
     const ImagePoint v = sub(q[k], q[i]);
-    const double d = len > 1e-9 ? std::fabs(cross2(chord, v)) / len : std::hypot(v.x, v.y);
+    const double d = len > kDegenerateChord ? std::fabs(cross2(chord, v)) / len : std::hypot(v.x, v.y);
     if (d > best_d) {
       best_d = d;
       best = k;
@@ -410,7 +421,7 @@ bool fit_ellipse(std::span<const ImagePoint> points, Ellipse& ellipse) {
       std::copy(v, v + 3, best);
     }
   }
-  if (!(best_cond > 1e-12)) return false;
+  if (!(best_cond > kMinEllipseCondition)) return false;
   const double a = best[0], b = best[1], c = best[2];
   const double d = t[0][0] * a + t[0][1] * b + t[0][2] * c;
   const double e = t[1][0] * a + t[1][1] * b + t[1][2] * c;
@@ -588,7 +599,7 @@ ImagePoint piece_end_direction(const Piece& piece, bool at_end) {
   if (e.kind == EdgeElement::Kind::kLine) {
     ImagePoint d = at_end ? sub(e.b, e.a) : sub(e.a, e.b);
     const double len = std::hypot(d.x, d.y);
-    if (len > 1e-12) return {d.x / len, d.y / len};
+    if (len > kDegenerateEnd) return {d.x / len, d.y / len};
     return at_end ? piece.line.dir : ImagePoint{-piece.line.dir.x, -piece.line.dir.y};
   }
   const double sign = e.sweep >= 0 ? 1 : -1;

@@ -53,7 +53,8 @@ void EdgeFinder::add_layer(std::vector<Layer>& out, const SurfaceRef& ref, doubl
   l.n[1] = static_cast<float>(n.y);
   l.n[2] = static_cast<float>(n.z);
   const double c = std::fabs(dot(n, d));
-  l.slope = static_cast<float>(std::min(1e6, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, 1e-6)));
+  l.slope = static_cast<float>(
+      std::min(kMaxSlope, std::sqrt(std::max(0.0, 1 - c * c)) / std::max(c, kGrazingCosine)));
   if (planar_face(prim, scene_.tree.shapes(), ref.face)) l.plane = dot(n, p);
   out.push_back(l);
 }

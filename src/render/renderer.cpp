@@ -15,6 +15,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "core/tolerances.hpp"
 #include "io/image.hpp"
 #include "raycast/render.hpp"
 #include "render/bounded_part.hpp"
@@ -28,6 +29,10 @@ namespace {
 
 constexpr int kMaxSamples = 1024;
 constexpr int kTile = 16;
+// Secondary rays start this far off the surface, beyond kSceneRelativeTolerance
+// of the scene's size: the least distance that is off the surface at any
+// scale a scene has (a scene of zero size included).
+constexpr double kMinRayOffset = 1e-12;
 
 // Splitmix64 (Steele, Lea, Flood 2014): a per-pixel stream from the pixel
 // index and the seed, never a shared generator.
@@ -225,7 +230,7 @@ class Renderer {
     lighting_.lights = scene_.lights.empty() ? default_lights(rays_) : scene_.lights;
     lighting_.background = rgb(scene_.background);
     const Box b = bounded_part(scene_, BoundedPart::kSolid);
-    offset_ = 1e-7 * length(b.size()) + 1e-12;
+    offset_ = kSceneRelativeTolerance * length(b.size()) + kMinRayOffset;
   }
 
   RenderResult run() {
@@ -502,7 +507,7 @@ class Renderer {
 Camera automatic_camera(const Scene& scene, double aspect, bool orthographic, double fov) {
   const Box b = bounded_part(scene.impl(), BoundedPart::kSolid);
   const Vec3 center = b.center();
-  const double radius = std::max(0.5 * length(b.size()), 1e-300);
+  const double radius = std::max(0.5 * length(b.size()), kTinyScale);
   // OpenSCAD's default view: rotated 55° about x and 25° about z, so the
   // eye is above, in front (−y) and to the right (+x).
   const double tilt = 55 * std::numbers::pi / 180, turn = 25 * std::numbers::pi / 180;
