@@ -2,9 +2,10 @@
 // phases declared here and defined one concern a file:
 //  - edges_sample.cpp: casting the sample rays (the layers a ray sees), the
 //    sparse grid and its binary searches, following the edges cell by cell,
-//    the per-pixel method and the raster;
-//  - edges_chain.cpp: the differing pairs located to sub-pixel accuracy and
-//    linked through the cells into chains and junctions;
+//    the per-pixel method, the raster, and the differing pairs located to
+//    sub-pixel accuracy (refine);
+//  - edges_chain.cpp: the differing pairs linked through the cells into
+//    chains and junctions;
 //  - edges_join.cpp: the chains fitted with lines and arcs (render/edges_fit)
 //    and the pieces joined through junctions, then the drawing's elements.
 // The test between neighbours (layers_differ) stays inline here: it runs for
@@ -69,10 +70,6 @@ struct Caster {
   std::vector<Layer> layers;
   uint64_t rays = 0;
 };
-
-/// Whether face `face` of `prim` is planar (its layers carry the plane n·p,
-/// so that flush faces of different primitives are not edges).
-bool planar_face(const Primitive& prim, const PrimitiveShapes& shapes, uint32_t face);
 
 // A pair of neighbouring pixels that see different surfaces.
 struct Crossing {

@@ -1,9 +1,7 @@
-// Edges, chain building (phase 3): each differing pair of pixels located to
-// sub-pixel accuracy by Roth's binary search along the segment between
-// them, the crossings linked through the cells into chains, junctions where
-// three or more edges meet, and short chains between junctions contracted.
-#include <tbb/parallel_for.h>
-
+// Edges, chain building (phase 3): the differing pairs of pixels listed as
+// crossings (located to sub-pixel accuracy by refine, edges_sample.cpp),
+// linked through the cells into chains, junctions where three or more edges
+// meet, and short chains between junctions contracted.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -40,39 +38,6 @@ uint64_t EdgeFinder::surface_pair(Layers a, Layers b, int layer) {
   const uint64_t ka = key(a), kb = key(b);
   const uint64_t lo = std::min(ka, kb), hi = std::max(ka, kb);
   return lo * 0x9E3779B97F4A7C15ull ^ (hi + 0x632BE59BD9B4E019ull);
-}
-
-// Roth's binary search across the edge: along the segment between the two
-// pixel centres, keep the half whose ends still differ at the same layer.
-void EdgeFinder::refine(std::vector<Crossing>& crossings) {
-  check_cancel();
-  if (o_.refine_steps == 0) return;
-  arena_.execute([&] {
-    tbb::parallel_for(size_t{0}, crossings.size(), [&](size_t i) {
-      Caster& caster = casters_.local();
-      Crossing& c = crossings[i];
-      const size_t p = c.pair;
-      const Layers lp = layers(p), lq = layers(p + (c.vertical ? w_ : 1));
-      const double x0 = pixel_x(p), y0 = pixel_y(p);
-      const double dx = c.vertical ? 0 : 1, dy = c.vertical ? 1 : 0;
-      double lo = 0, hi = 1;
-      std::vector<Layer>& m = caster.layers;
-      for (int s = 0; s < o_.refine_steps; ++s) {
-        const double mid = 0.5 * (lo + hi);
-        cast(caster, x0 + mid * dx, y0 + mid * dy, m);
-        const int f = first_difference(lp, m);
-        if (f == 0 || f > c.layer) {
-          lo = mid;
-        } else {
-          hi = mid;
-          const int g = first_difference(lq, m);
-          if (g != 0 && g <= c.layer) c.third = true;
-        }
-      }
-      const double at = 0.5 * (lo + hi);
-      c.pos = {x0 + at * dx, y0 + at * dy};
-    });
-  });
 }
 
 int EdgeFinder::find_crossing(bool vertical, size_t pair) const {

@@ -1,7 +1,8 @@
 // Edges, sampling: the layers (surfaces) each sample ray sees, cast in
 // sorted batches over the threads; Roth's sparse grid with binary searches
 // between grid neighbours that differ (phase 1); the edges followed cell by
-// cell from those seeds (phase 2); the per-pixel method; the raster.
+// cell from those seeds (phase 2); the per-pixel method; the raster; and
+// Roth's sub-pixel location of each differing pair (phase 3's rays).
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -12,6 +13,10 @@
 
 namespace raycast::edges {
 
+namespace {
+
+// Whether face `face` of `prim` is planar (its layers carry the plane n·p,
+// so that flush faces of different primitives are not edges).
 bool planar_face(const Primitive& prim, const PrimitiveShapes& shapes, uint32_t face) {
   switch (prim.type) {
     case PrimitiveType::kBlock:
@@ -31,6 +36,8 @@ bool planar_face(const Primitive& prim, const PrimitiveShapes& shapes, uint32_t 
   }
   return false;
 }
+
+}  // namespace
 
 void EdgeFinder::add_layer(std::vector<Layer>& out, const SurfaceRef& ref, double t, const Vec3& o,
                            const Vec3& d, bool entry) const {
@@ -60,7 +67,8 @@ void EdgeFinder::add_layer(std::vector<Layer>& out, const SurfaceRef& ref, doubl
 }
 
 // The surfaces seen along the ray through image point (px, py).
-void EdgeFinder::cast(Caster& c, double px, double py, std::vector<Layer>& out) const {
+// `inline`: called per sample ray, from this file only (cast_batch, refine).
+inline void EdgeFinder::cast(Caster& c, double px, double py, std::vector<Layer>& out) const {
   Vec3 o, d;
   rays_.ray(px, py, o, d);
   ++c.rays;
@@ -247,4 +255,38 @@ std::vector<uint8_t> EdgeFinder::raster(uint64_t& count) const {
   count = static_cast<uint64_t>(std::count(r.begin(), r.end(), 1));
   return r;
 }
+
+// Roth's binary search across the edge: along the segment between the two
+// pixel centres, keep the half whose ends still differ at the same layer.
+void EdgeFinder::refine(std::vector<Crossing>& crossings) {
+  check_cancel();
+  if (o_.refine_steps == 0) return;
+  arena_.execute([&] {
+    tbb::parallel_for(size_t{0}, crossings.size(), [&](size_t i) {
+      Caster& caster = casters_.local();
+      Crossing& c = crossings[i];
+      const size_t p = c.pair;
+      const Layers lp = layers(p), lq = layers(p + (c.vertical ? w_ : 1));
+      const double x0 = pixel_x(p), y0 = pixel_y(p);
+      const double dx = c.vertical ? 0 : 1, dy = c.vertical ? 1 : 0;
+      double lo = 0, hi = 1;
+      std::vector<Layer>& m = caster.layers;
+      for (int s = 0; s < o_.refine_steps; ++s) {
+        const double mid = 0.5 * (lo + hi);
+        cast(caster, x0 + mid * dx, y0 + mid * dy, m);
+        const int f = first_difference(lp, m);
+        if (f == 0 || f > c.layer) {
+          lo = mid;
+        } else {
+          hi = mid;
+          const int g = first_difference(lq, m);
+          if (g != 0 && g <= c.layer) c.third = true;
+        }
+      }
+      const double at = 0.5 * (lo + hi);
+      c.pos = {x0 + at * dx, y0 + at * dy};
+    });
+  });
+}
+
 }  // namespace raycast::edges
