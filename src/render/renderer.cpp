@@ -15,8 +15,10 @@
 #include <mutex>
 #include <numbers>
 
+#include "core/tolerances.hpp"
 #include "io/image.hpp"
 #include "raycast/render.hpp"
+#include "render/bounded_part.hpp"
 #include "render/camera_rays.hpp"
 #include "render/texture.hpp"
 #include "scene/scene_impl.hpp"
@@ -27,17 +29,10 @@ namespace {
 
 constexpr int kMaxSamples = 1024;
 constexpr int kTile = 16;
-
-// The bounded part of the scene: what an automatic view frames and what
-// sets the scale of the secondary-ray offset.
-Box bounded_part(const Scene::Impl& s) {
-  Box b;
-  for (const Primitive& p : s.tree.primitives)
-    if (p.world_box.bounded()) b.extend(p.world_box);
-  if (s.bounds.bounded && !s.bounds.empty) b = intersect(b, Box{s.bounds.lo, s.bounds.hi});
-  if (b.empty()) b = Box{{-1, -1, -1}, {1, 1, 1}};
-  return b;
-}
+// Secondary rays start this far off the surface, beyond kSceneRelativeTolerance
+// of the scene's size: the least distance that is off the surface at any
+// scale a scene has (a scene of zero size included).
+constexpr double kMinRayOffset = 1e-12;
 
 // Splitmix64 (Steele, Lea, Flood 2014): a per-pixel stream from the pixel
 // index and the seed, never a shared generator.
@@ -234,8 +229,8 @@ class Renderer {
         rays_(camera_, options.width, options.height) {
     lighting_.lights = scene_.lights.empty() ? default_lights(rays_) : scene_.lights;
     lighting_.background = rgb(scene_.background);
-    const Box b = bounded_part(scene_);
-    offset_ = 1e-7 * length(b.size()) + 1e-12;
+    const Box b = bounded_part(scene_, BoundedPart::kSolid);
+    offset_ = kSceneRelativeTolerance * length(b.size()) + kMinRayOffset;
   }
 
   RenderResult run() {
@@ -510,9 +505,9 @@ class Renderer {
 }  // namespace
 
 Camera automatic_camera(const Scene& scene, double aspect, bool orthographic, double fov) {
-  const Box b = bounded_part(scene.impl());
+  const Box b = bounded_part(scene.impl(), BoundedPart::kSolid);
   const Vec3 center = b.center();
-  const double radius = std::max(0.5 * length(b.size()), 1e-300);
+  const double radius = std::max(0.5 * length(b.size()), kTinyScale);
   // OpenSCAD's default view: rotated 55° about x and 25° about z, so the
   // eye is above, in front (−y) and to the right (+x).
   const double tilt = 55 * std::numbers::pi / 180, turn = 25 * std::numbers::pi / 180;

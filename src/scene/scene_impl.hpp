@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "csg/csg_tree.hpp"
+#include "geometry/mesh_data.hpp"
 #include "io/image.hpp"
-#include "io/mesh_io.hpp"
 #include "raycast/scene.hpp"
-#include "render/texture.hpp"
+#include "scene/texture_data.hpp"
 
 namespace raycast {
 
