@@ -5,6 +5,8 @@
 #include <limits>
 #include <new>
 
+#include "accel/wide_traversal.hpp"
+
 namespace raycast {
 
 namespace {
@@ -419,31 +421,17 @@ bool CsgEvaluator::surface_hit(const CsgTree& tree, const RayD& ray, const RaySl
   }
   // Nearest boxes first; a leaf is one surface, whose box its lane has
   // just been tested against.
-  WideStackEntry stack[3 * kMaxBvhDepth + 1];
-  int top = 0;
-  WideStackEntry e{0, 0, t0f};
-  for (;;) {
-    if (e.child & WideNode::kLeaf) {
-      const uint32_t first = e.child & ~WideNode::kLeaf;
-      for (uint32_t k = first; k < first + e.count; ++k)
-        if (test(tree.surface_items[k])) {
-          if (any_only) return true;
-          limit = float_above(hit.t_in);
-        }
-    } else {
-      const WideNode& node = tree.surface_wide[e.child];
-      float tnear[4];
-      const unsigned mask = intersect_lanes(node, wray, t0f, limit, tnear);
-      if (mask != 0) {
-        e = nearest_and_push_rest(node, mask, tnear, stack, top);
-        continue;
-      }
-    }
-    do {
-      if (top == 0) return nearer;
-      e = stack[--top];
-    } while (e.tnear > limit);
-  }
+  const bool stopped = wide_nearest_first(
+      tree.surface_wide.data(), wray, t0f,
+      limit, [&](uint32_t first, uint32_t count) __attribute__((always_inline)) {
+        for (uint32_t k = first; k < first + count; ++k)
+          if (test(tree.surface_items[k])) {
+            if (any_only) return true;
+            limit = float_above(hit.t_in);
+          }
+        return false;
+      });
+  return stopped || nearer;
 }
 
 bool CsgEvaluator::first_hit(const CsgTree& tree, const RayD& ray, Span& hit, const LightBuffer* eye) {
@@ -619,31 +607,16 @@ bool CsgEvaluator::root_union_hit(const CsgTree& tree, const RayD& ray, const Ra
   // Nearest first from a fixed stack; an entry is a node, or a leaf's run of
   // items (first | kLeaf, count), with the distance at which its box starts.
   if (!wray) wray.emplace(slabs.o, slabs.d, slabs.inv);
-  WideStackEntry stack[3 * kMaxBvhDepth + 1];
-  int top = 0;
-  const float t0f = float_down(t0);
-  WideStackEntry e{0, 0, t0f};
-  for (;;) {
-    if (e.child & WideNode::kLeaf) {
-      const uint32_t first = e.child & ~WideNode::kLeaf;
-      for (uint32_t i = first; i < first + e.count; ++i) {
-        consider(tree.root_items[i], i);
-        if (stop(kOccluderItem | i)) return true;
-      }
-    } else {
-      const WideNode& node = tree.root_wide[e.child];
-      float tnear[4];
-      const unsigned mask = intersect_lanes(node, *wray, t0f, limit_f, tnear);
-      if (mask != 0) {
-        e = nearest_and_push_rest(node, mask, tnear, stack, top);
-        continue;
-      }
-    }
-    do {
-      if (top == 0) return found;
-      e = stack[--top];
-    } while (e.tnear > limit_f);
-  }
+  const bool stopped = wide_nearest_first(
+      tree.root_wide.data(), *wray, float_down(t0),
+      limit_f, [&](uint32_t first, uint32_t count) __attribute__((always_inline)) {
+        for (uint32_t i = first; i < first + count; ++i) {
+          consider(tree.root_items[i], i);
+          if (stop(kOccluderItem | i)) return true;
+        }
+        return false;
+      });
+  return stopped || found;
 }
 
 }  // namespace raycast

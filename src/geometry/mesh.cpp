@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "accel/wide_traversal.hpp"
+
 namespace raycast {
 
 Mesh::Mesh(std::vector<Vec3> vertices, std::vector<std::array<uint32_t, 3>> triangles,
@@ -104,38 +106,23 @@ bool Mesh::nearest_crossing(const detail::WatertightRay& wray, const WideRay& wi
   triangle = 0;
   const float t0f = float_down(t0);
   float t1f = float_up(t1);  // never below t1: boxes are pruned against it
-  WideStackEntry stack[3 * kMaxBvhDepth + 1];
-  int top = 0;
-  WideStackEntry e{0, 0, t0f};
   bool found = false;
-  for (;;) {
-    if (e.child & WideNode::kLeaf) {
-      const uint32_t first = e.child & ~WideNode::kLeaf;
-      for (uint32_t i = first; i < first + e.count; ++i) {
-        double ti;
-        if (crossed_before(wray, i, t0, t1, found, t, triangle, ti)) {
-          if constexpr (kAny) return true;
-          t = ti;
-          t1 = ti;
-          t1f = float_above(ti);
-          triangle = i;
-          found = true;
+  const bool stopped = wide_nearest_first(
+      nodes_.data(), wide, t0f, t1f, [&](uint32_t first, uint32_t count) __attribute__((always_inline)) {
+        for (uint32_t i = first; i < first + count; ++i) {
+          double ti;
+          if (crossed_before(wray, i, t0, t1, found, t, triangle, ti)) {
+            if constexpr (kAny) return true;
+            t = ti;
+            t1 = ti;
+            t1f = float_above(ti);
+            triangle = i;
+            found = true;
+          }
         }
-      }
-    } else {
-      const WideNode& node = nodes_[e.child];
-      float tnear[4];
-      const unsigned mask = intersect_lanes(node, wide, t0f, t1f, tnear);
-      if (mask != 0) {
-        e = nearest_and_push_rest(node, mask, tnear, stack, top);
-        continue;
-      }
-    }
-    do {
-      if (top == 0) return found;
-      e = stack[--top];
-    } while (e.tnear > t1f);
-  }
+        return false;
+      });
+  return stopped || found;
 }
 
 bool Mesh::small_closest_crossing(const detail::WatertightRay& wray, double t0, double t1, double& t,

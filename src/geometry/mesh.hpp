@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "accel/bvh.hpp"
+#include "accel/wide_traversal.hpp"
 #include "math/box.hpp"
 
 namespace raycast {
@@ -168,28 +169,14 @@ void Mesh::for_each_crossing(const Vec3& o, const Vec3& d, double t0, double t1,
   const detail::WatertightRay wray(o, d);
   const WideRay wide(o, d);
   const float t0f = float_down(t0), t1f = float_up(t1);
-  uint32_t stack[3 * kMaxBvhDepth + 1];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const WideNode& node = nodes_[stack[--top]];
-    float tnear[4];
-    const unsigned mask = intersect_lanes(node, wide, t0f, t1f, tnear);
-    for (int lane = 0; lane < 4; ++lane) {
-      if (!(mask & (1u << lane))) continue;
-      const uint32_t child = node.child[lane];
-      if (!(child & WideNode::kLeaf)) {
-        stack[top++] = child;
-        continue;
-      }
-      const uint32_t first = child & ~WideNode::kLeaf;
-      for (uint32_t i = first; i < first + node.count[lane]; ++i) {
-        const auto& c = corners_[i].v;
-        double t;
-        if (wray.intersect(c[0], c[1], c[2], t) && t >= t0 && t <= t1) sink(t, i);
-      }
-    }
-  }
+  wide_every_leaf(
+      nodes_.data(), wide, t0f, t1f, [&](uint32_t first, uint32_t count) __attribute__((always_inline)) {
+        for (uint32_t i = first; i < first + count; ++i) {
+          const auto& c = corners_[i].v;
+          double t;
+          if (wray.intersect(c[0], c[1], c[2], t) && t >= t0 && t <= t1) sink(t, i);
+        }
+      });
 }
 
 }  // namespace raycast
