@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "math/tolerances.hpp"
+
 namespace raycast {
 
 /// Roth's surface pointer: which primitive, which of its faces. kNone marks an
@@ -46,7 +48,7 @@ inline void clip_span(Span& s, double t0, double t1) {
 /// eps(t) = base + rel·|t|, with base scaled by the ray origin's magnitude.
 struct SpanTolerance {
   double base = 0;
-  double rel = 1e-9;
+  double rel = tolerance::kSpanRelative;
 
   double at(double t) const { return base + rel * std::fabs(t); }
 };
