@@ -25,9 +25,6 @@ inline SpanTolerance tolerance_for_ray(const Vec3& origin, const Vec3& dir) {
   return tol;
 }
 
-/// Per-thread working memory for evaluating rays: the explicit stacks of
-/// frames and span lists. Reused across rays so that, once warm, evaluation
-/// allocates nothing.
 /// A WideRay made on first use, like std::optional<WideRay> but without
 /// the zero fill of its 200 bytes that GCC gives an optional on every ray.
 class LazyWideRay {
@@ -49,6 +46,9 @@ class LazyWideRay {
   bool made_ = false;
 };
 
+/// Per-thread working memory for evaluating rays: the explicit stacks of
+/// frames and span lists. Reused across rays so that, once warm, evaluation
+/// allocates nothing.
 class CsgEvaluator {
  public:
   /// Whether children whose box the range misses are passed over without a
