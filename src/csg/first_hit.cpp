@@ -41,7 +41,8 @@ double just_past(double t, double gap) {
 }
 }  // namespace
 
-bool CsgEvaluator::solid_first_hit(const HitQuery& q, Span& hit) {
+// (Inline: a dispatch, asked from four places on the per-ray path.)
+inline bool CsgEvaluator::solid_first_hit(const HitQuery& q, Span& hit) {
   const CsgTree& tree = q.tree;
   if (!tree.root_wide.empty()) return root_union_hit(q, hit);
   if (tree.nodes.empty()) return false;
