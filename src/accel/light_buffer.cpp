@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "accel/bvh.hpp"  // float_down
+#include "core/tolerances.hpp"
 
 namespace raycast {
 
@@ -52,8 +53,8 @@ void face_range(double q0, double q1, double z0, double z1, double& lo, double& 
     hi = q1 <= 0 ? q1 / z1 : kInf;
   }
   // Rounding: a relative 2^-52 or so per operation, far inside this.
-  lo -= 1e-9 + 1e-12 * std::fabs(lo);
-  hi += 1e-9 + 1e-12 * std::fabs(hi);
+  lo -= tolerance::kFaceCoordinateSlack + 1e-12 * std::fabs(lo);
+  hi += tolerance::kFaceCoordinateSlack + 1e-12 * std::fabs(hi);
 }
 
 // An item's footprint on one face, in face coordinates; for a sphere also
@@ -170,8 +171,8 @@ LightBuffer::LightBuffer(std::span<const Box> boxes, std::span<const Sphere> sph
       // the cone's angle plus the cell's own angular radius, which is at
       // most its half diagonal in face coordinates (projecting the face
       // plane, at distance 1 or more, onto the unit sphere shortens
-      // distances); the 1e-9 is for rounding.
-      const double cell_radius = std::sqrt(2.0) / n + 1e-9;
+      // distances); the slack is for rounding.
+      const double cell_radius = std::sqrt(2.0) / n + tolerance::kFaceCoordinateSlack;
       for (Footprint& p : prints)
         if (p.angle >= 0) p.cos_reach = std::cos(std::min(p.angle + cell_radius, std::numbers::pi));
       // The cells each footprint reaches, then a counting sort of the

@@ -11,7 +11,8 @@ bool classification_range(const Box& box, const Vec3& o, const Vec3& d, double& 
   double a = -kInf, b = kInf;
   if (!clip_to_box(box, o, d, a, b)) return false;
   mid = 0.5 * (a + b);
-  const double margin = kClassificationMargin * (std::fabs(a) + std::fabs(b) + (b - a)) + 1e-300;
+  const double margin =
+      kClassificationMargin * (std::fabs(a) + std::fabs(b) + (b - a)) + tolerance::kMarginFloor;
   t0 = std::max(t0, a - margin);
   t1 = std::min(t1, b + margin);
   return t0 <= t1;

@@ -8,17 +8,13 @@
 #include <cstdint>
 #include <numbers>
 
+#include "core/tolerances.hpp"
 #include "geometry/primitive.hpp"
 
 namespace raycast::primitive_support {
 
-/// How far past the local box's range (relative to its size and distance)
-/// a curved primitive's breakpoints are still classified: a cap or clipping
-/// plane on the box must give a breakpoint strictly inside the range.
-inline constexpr double kClassificationMargin = 1e-9;
-/// How far past t1 (relative to t1 and the box's range) a mesh's crossings
-/// are collected: a crossing that rounds just past t1 still closes the span.
-inline constexpr double kCrossingReach = 1e-9;
+using tolerance::kClassificationMargin;
+using tolerance::kCrossingReach;
 
 /// A candidate surface crossing: where, and on which face.
 struct Breakpoint {

@@ -92,7 +92,7 @@ INSTANTIATE_TEST_SUITE_P(
         Model{"vase",
               "rotate_extrude($fn = 80) polygon(points = [[0, 0], [8, 4], [4, 8], [4, 12], [12, 16], [0, "
               "20]]);"}),
-    [](const ::testing::TestParamInfo<Model>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<Model>& p) { return std::string(p.param.name); });
 
 // A washer: round with --facets exact (closed form π(R² − r²)h), faceted
 // in OpenSCAD's export even at $fn = 256.

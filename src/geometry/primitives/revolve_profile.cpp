@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "core/tolerances.hpp"
 #include "math/polynomial.hpp"
 
 namespace raycast {
@@ -267,7 +268,8 @@ void intersect_revolve(const RevolveProfile& prof, uint32_t id, const Vec3& o, c
   double a = -kInf, b = kInf;
   if (!clip_to_box(prof.local_box, o, d, a, b) || !std::isfinite(a) || !std::isfinite(b)) return;
   const double shift = 0.5 * (a + b);
-  const double margin = 1e-9 * (std::fabs(a) + std::fabs(b) + (b - a)) + 1e-300;
+  const double margin =
+      tolerance::kClassificationMargin * (std::fabs(a) + std::fabs(b) + (b - a)) + tolerance::kMarginFloor;
   const double lo = a - margin, hi = b + margin;
   if (!(std::max(t0, lo) <= std::min(t1, hi))) return;
   const Vec3 q = o + shift * d;
