@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Issue 18 (no change in behaviour or speed): the PNG bytes of two renders
-# against commit 5528525's, and with --callgrind the instruction counts of
+# Issue 18 (no change in behaviour or speed): the bytes of 71 outputs against
+# commit 5528525's (bench/byte_identity.sh), and with --callgrind the instruction counts of
 # three benches (valgrind's callgrind, Release, one thread, 256x256) against
 # that commit's, within +-2 %.
 #
@@ -18,19 +18,13 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 status=0
 
-# The commands and commit 5528525's SHA-256 of their PNGs.
-check_png() {  # name, expected sha256, raycast arguments...
-  local name=$1 want=$2
-  shift 2
-  "$bin" "$@" -o "$out/$name.png" >/dev/null
-  local got
-  got=$(sha256sum "$out/$name.png" | cut -d' ' -f1)
-  if [ "$got" = "$want" ]; then echo "$name: same bytes ($got)"; else echo "$name: DIFFERENT ($got, want $want)"; status=1; fi
-}
-check_png ujoint 86f69a1d4dbf1a35f9ee0a3f18a22bd139d369d80f718b69085b20bba474d2e2 \
-  render examples/ujoint.csg --aa adaptive
-check_png balls-4 be3025c26213d4888ec41199c35a90a45e4b3539a470109a63a6368df89954d7 \
-  render "$spd/balls-4.nff"
+# The outputs' bytes against 5528525's (bench/byte_identity.sh: 71 of them).
+if bench/byte_identity.sh "$bin" >"$out/now.sha256" && diff bench/byte_identity.sha256 "$out/now.sha256"; then
+  echo "outputs: the same bytes as 5528525"
+else
+  echo "outputs: DIFFERENT from 5528525"
+  status=1
+fi
 
 if [ "${1:-}" = --callgrind ]; then
   python3 bench/make_drilled_plates.py "$out" >/dev/null
