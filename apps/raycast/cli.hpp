@@ -64,5 +64,6 @@ void add_mass_command(CLI::App& app);
 void add_edges_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_view_command(CLI::App& app);
+void add_maze_command(CLI::App& app);  // cmd_maze.cpp
 
 }  // namespace raycast::cli

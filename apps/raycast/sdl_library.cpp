@@ -44,6 +44,8 @@ SdlLibrary open_sdl() {
   bind(s.RenderCopy, "SDL_RenderCopy");
   bind(s.RenderFillRects, "SDL_RenderFillRects");
   bind(s.RenderPresent, "SDL_RenderPresent");
+  bind(s.GetKeyboardState, "SDL_GetKeyboardState");
+  bind(s.SetRelativeMouseMode, "SDL_SetRelativeMouseMode");
   return s;
 }
 

@@ -32,6 +32,9 @@ struct SdlLibrary {
   decltype(&::SDL_RenderCopy) RenderCopy;
   decltype(&::SDL_RenderFillRects) RenderFillRects;
   decltype(&::SDL_RenderPresent) RenderPresent;
+  // raycast maze --play: held keys and mouse look.
+  decltype(&::SDL_GetKeyboardState) GetKeyboardState;
+  decltype(&::SDL_SetRelativeMouseMode) SetRelativeMouseMode;
 };
 
 /// SDL2 (libSDL2-2.0.so.0), opened on the first call and kept open; throws
