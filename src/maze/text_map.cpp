@@ -181,7 +181,11 @@ Map parse_text_map(const std::string& text_in, const std::string& source, const 
       if (!png)
         throw Error(loc, fmt::format("unknown texture '{}' (a built-in name, or a .png file)", n));
       const std::filesystem::path file = std::filesystem::path(n).is_absolute() ? std::filesystem::path(n) : base_path / n;
-      map.textures.push_back(detail::texture_from_png(file.string(), n));
+      try {
+        map.textures.push_back(detail::texture_from_png(file.string(), n));
+      } catch (const Error& e) {
+        throw Error(loc, fmt::format("texture {}: {}", n, e.what()));
+      }
       index = static_cast<int>(map.textures.size() - 1);
     }
     if (index > 32767) throw Error(loc, "too many textures");
