@@ -261,7 +261,11 @@ void run_maze(const MazeCliOptions& opt) {
   }
   if (opt.map.empty()) throw UsageError("maze: a MAP file is required");
   int width = 0, height = 0;
-  parse_size(opt.size, width, height);
+  try {
+    parse_size(opt.size, width, height);
+  } catch (const UsageError& e) {
+    throw UsageError(std::string("maze: ") + e.what());
+  }
   if (width > 16384 || height > 16384) throw UsageError("maze: --size: at most 16384 pixels a side");
   if (!(opt.hfov > 0 && opt.hfov < 180)) throw UsageError("maze: --hfov: expected an angle between 0 and 180");
   if (!(std::abs(opt.pitch) < 85)) throw UsageError("maze: --pitch: expected an angle between -85 and 85");
