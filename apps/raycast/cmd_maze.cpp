@@ -150,6 +150,7 @@ void play(Map map, View view, int width, int height) {
     sdl().SetRelativeMouseMode(SDL_TRUE);
 
     maze::Frame frame;
+    frame.keep_depth = false;
     std::vector<MovingDoor> doors;
     bool minimap = false, quit = false;
     auto last = Clock::now(), title_time = last;
@@ -300,6 +301,7 @@ void run_maze(const MazeCliOptions& opt) {
     return;
   }
   maze::Frame frame;
+  frame.keep_depth = !opt.depth.empty() || opt.frames == 0;
   if (opt.frames > 0) {  // the benchmark: N frames turning once around, no files
     maze::render(map, view, width, height, frame);  // warm: pages touched, textures cached
     const auto t0 = Clock::now();

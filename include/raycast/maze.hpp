@@ -140,6 +140,7 @@ struct Frame {
   int width = 0, height = 0;
   std::vector<uint32_t> rgba;  // 8-bit sRGB RGBA, row 0 at the top (R in the low byte)
   std::vector<float> depth;    // perpendicular distance t of each pixel; +inf: nothing
+  bool keep_depth = true;      // false: `depth` is left empty (a game's frames need no copy)
 };
 
 /// Renders a frame into `frame` (resized as needed; reusing it avoids

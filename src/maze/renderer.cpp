@@ -68,8 +68,8 @@ struct FrameSetup {
 // Paints one column as the walk reports its surfaces.
 struct ColumnPainter {
   const FrameSetup& s;
-  uint32_t* pixels;  // this column's first pixel; rows are `width` apart
-  float* depth;
+  uint32_t* pixels;  // this column's first pixel; rows are `stride` apart
+  float* depth;      // this column's depth, row by row
   double rx, ry;
   size_t stride;
 
@@ -93,10 +93,9 @@ struct ColumnPainter {
         u = ((u % tw) + tw) % tw;
         v = ((v % th) + th) % th;
       }
-      const size_t at = static_cast<size_t>(y) * stride;
-      pixels[at] = shaded(texels[static_cast<size_t>(u) * static_cast<size_t>(th) + static_cast<size_t>(v)],
-                          s.shade_at(t));
-      depth[at] = static_cast<float>(t);
+      pixels[static_cast<size_t>(y) * stride] =
+          shaded(texels[static_cast<size_t>(u) * static_cast<size_t>(th) + static_cast<size_t>(v)], s.shade_at(t));
+      depth[y] = static_cast<float>(t);
     }
   }
   void floor(const Cell& c, double z, double ta, double tb, double lo, double hi) {
@@ -135,18 +134,16 @@ struct ColumnPainter {
       int tv = static_cast<int>(v);
       tv = tv < 0 ? 0 : tv;
       tv = pow2 ? tv & (th - 1) : tv % th;
-      const size_t at = static_cast<size_t>(y) * stride;
-      pixels[at] = shaded(column[tv], shade);
-      depth[at] = d;
+      pixels[static_cast<size_t>(y) * stride] = shaded(column[tv], shade);
+      depth[y] = d;
     }
   }
   void nothing(double lo, double hi) {
     int y0, y1;
     s.rows(lo, hi, y0, y1);
     for (int y = y0; y < y1; ++y) {
-      const size_t at = static_cast<size_t>(y) * stride;
-      pixels[at] = s.map->sky;
-      depth[at] = std::numeric_limits<float>::infinity();
+      pixels[static_cast<size_t>(y) * stride] = s.map->sky;
+      depth[y] = std::numeric_limits<float>::infinity();
     }
   }
 
@@ -166,14 +163,13 @@ struct ColumnPainter {
       const float d = static_cast<float>(p.ty);
       const uint32_t shade = s.shade_at(p.ty);
       for (int y = y0; y < y1; ++y, v += dv) {
-        const size_t at = static_cast<size_t>(y) * stride;
-        if (!(d < depth[at])) continue;
+        if (!(d < depth[y])) continue;
         int tv = static_cast<int>(v);
         tv = tv < 0 ? 0 : (tv >= th ? th - 1 : tv);
         const uint32_t texel = column[tv];
         if ((texel >> 24) < 128) continue;  // transparent (Wolfenstein's binary mask)
-        pixels[at] = shaded(texel, shade);
-        depth[at] = d;
+        pixels[static_cast<size_t>(y) * stride] = shaded(texel, shade);
+        depth[y] = d;
       }
     }
   }
@@ -196,7 +192,8 @@ void render(const Map& map, const View& view, int width, int height, Frame& fram
   frame.height = height;
   const size_t n = static_cast<size_t>(width) * static_cast<size_t>(height);
   frame.rgba.resize(n);
-  frame.depth.resize(n);
+  if (frame.keep_depth) frame.depth.resize(n);
+  else frame.depth.clear();
 
   const double k = std::tan(view.hfov * std::numbers::pi / 360);
   const double f = (width / 2.0) / k;
@@ -233,15 +230,25 @@ void render(const Map& map, const View& view, int width, int height, Frame& fram
   const FrameSetup setup{&map, width, height, view.x, view.y, eye, f, horizon, inv_row.data(), shade, &sprites, k};
   const double up0 = horizon / f, down0 = (horizon - height) / f;
   const int tasks = (width + kColumnsPerTask - 1) / kColumnsPerTask;
+  const size_t rows = static_cast<size_t>(height);
   tbb::parallel_for(tbb::blocked_range<int>(0, tasks), [&](const tbb::blocked_range<int>& r) {
+    // A column's depth is kept in the thread's own buffer (in L1: the
+    // sprites test it) and copied into the frame only when asked for:
+    // writing it there too doubled the frame's memory traffic.
+    thread_local std::vector<float> column_depth;
+    column_depth.resize(rows);
     for (int task = r.begin(); task < r.end(); ++task)
       for (int c = task * kColumnsPerTask; c < std::min(width, (task + 1) * kColumnsPerTask); ++c) {
         double rx, ry;
         column_ray(view, c, width, rx, ry);
-        ColumnPainter p{setup, frame.rgba.data() + c, frame.depth.data() + c, rx, ry, static_cast<size_t>(width)};
+        ColumnPainter p{setup, frame.rgba.data() + c, column_depth.data(), rx, ry, static_cast<size_t>(width)};
         double down = down0, up = up0;
         if (detail::walk(map, view.x, view.y, rx, ry, eye, down, up, p)) p.nothing(down, up);
         if (!sprites.empty()) p.sprites(2 * (c + 0.5) / width - 1);
+        if (frame.keep_depth) {
+          float* out = frame.depth.data() + c;
+          for (size_t y = 0; y < rows; ++y) out[y * static_cast<size_t>(width)] = column_depth[y];
+        }
       }
   });
 }
