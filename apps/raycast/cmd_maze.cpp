@@ -2,6 +2,7 @@
 // headless (-o, --depth, --json columns), the benchmark (--frames N --json)
 // or the SDL2 window (--play).
 #include <SDL.h>
+#include <sys/resource.h>
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -59,6 +60,14 @@ nlohmann::ordered_json hit_json(const maze::Hit& h) {
                                 {"side", maze::side_name(h.side)},
                                 {"distance", h.distance},
                                 {"u", h.u}};
+}
+
+// The CPU time (user + system, all threads) this process has used, in seconds.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec) * 1e-6;
 }
 
 // The 2-thread (or --threads) bound the benchmark compares with: writing
@@ -305,12 +314,14 @@ void run_maze(const MazeCliOptions& opt) {
   if (opt.frames > 0) {  // the benchmark: N frames turning once around, no files
     maze::render(map, view, width, height, frame);  // warm: pages touched, textures cached
     const auto t0 = Clock::now();
+    const double cpu0 = cpu_seconds();
     for (int k = 0; k < opt.frames && !g_interrupted; ++k) {
       View v = view;
       v.heading = view.heading + 360.0 * k / opt.frames;
       maze::render(map, v, width, height, frame);
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double cpu = cpu_seconds() - cpu0;
     const double fill = fill_seconds(frame.rgba, std::max(5, opt.frames));
     const double per_frame = seconds / opt.frames;
     const double pixels = static_cast<double>(width) * height;
@@ -323,6 +334,8 @@ void run_maze(const MazeCliOptions& opt) {
                                                 {"ms_per_frame", per_frame * 1e3},
                                                 {"ns_per_column", per_frame * 1e9 / width},
                                                 {"ns_per_pixel", per_frame * 1e9 / pixels},
+                                                // CPU time of all threads: less disturbed by other load
+                                                {"cpu_ms_per_frame", cpu * 1e3 / opt.frames},
                                                 {"fill_ms", fill * 1e3},
                                                 {"ratio_to_fill", per_frame / fill}}
                              .dump());
