@@ -43,7 +43,7 @@ Texture paint(const std::string& name, const Painter& p) {
   t.width = t.height = kSize;
   t.texels.resize(kSize * kSize);
   for (int u = 0; u < kSize; ++u)
-    for (int v = 0; v < kSize; ++v) t.texels[static_cast<size_t>(u * kSize + v)] = p(u, v);
+    for (int v = 0; v < kSize; ++v) t.texels[static_cast<size_t>(u) * kSize + static_cast<size_t>(v)] = p(u, v);
   return t;
 }
 

@@ -568,7 +568,7 @@ Map load_tiled_map(const std::string& file) {
       if (kind == "start") {
         map.start = {cx, cy, L.property_number(&props, "heading", 0, op + ".properties")};
         map.has_start = true;
-        start_where = FileLoc{file + ": " + op};
+        start_where = FileLoc{fmt::format("{}: {}", file, op)};
       } else if (kind == "sprite") {
         Sprite s;
         s.x = cx;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "io/image.hpp"
 #include "raycast/error.hpp"
 #include "raycast/maze.hpp"
 
@@ -532,6 +533,45 @@ TEST(MazeTiled, CsvAndBase64WithFlipBitsGiveTheSameMap) {
   render(a, v, 40, 30, fa);
   render(b, v, 40, 30, fb);
   EXPECT_EQ(fa.rgba, fb.rgba);
+}
+
+TEST(MazeTiled, AtlasTilesetsAreCutIntoTiles) {
+  // brick and stone side by side in one image, with a margin of 2 and a
+  // spacing of 4, as an embedded tileset and as an external .tsx.
+  const Texture brick = builtin_texture("brick"), stone = builtin_texture("stone");
+  const int w = 2 + 64 + 4 + 64 + 2, h = 2 + 64 + 2;
+  std::vector<uint8_t> px(static_cast<size_t>(w * h * 4), 0);
+  for (int k = 0; k < 2; ++k) {
+    const Texture& t = k == 0 ? brick : stone;
+    for (int v = 0; v < 64; ++v)
+      for (int u = 0; u < 64; ++u) {
+        const uint32_t c = t.at(u, v);
+        uint8_t* p = px.data() + static_cast<size_t>(((2 + v) * w + 2 + k * 68 + u) * 4);
+        for (int b = 0; b < 4; ++b) p[b] = static_cast<uint8_t>(c >> (8 * b) & 0xff);
+      }
+  }
+  write_png8(::testing::TempDir() + "atlas.png", w, h, 4, px.data());
+  write_file("atlas.tsx",
+             "<?xml version=\"1.0\"?>\n<tileset name=\"a\" tilewidth=\"64\" tileheight=\"64\" tilecount=\"2\" "
+             "columns=\"2\" margin=\"2\" spacing=\"4\">\n <image source=\"atlas.png\" width=\"138\" height=\"68\"/>\n"
+             " <tile id=\"1\"><properties><property name=\"height\" type=\"float\" value=\"0.5\"/></properties></tile>\n"
+             "</tileset>\n");
+  const std::string layer = R"("layers":[{"type":"tilelayer","name":"walls","width":3,"height":3,
+      "data":[1,1,1,2,0,2,1,1,1]}]})";
+  const std::string head = R"({"width":3,"height":3,"tilewidth":16,"tileheight":16,"tilesets":[)";
+  const Map embedded = load_map(write_file(
+      "atlas_embedded.tmj",
+      head + R"({"firstgid":1,"name":"a","tilewidth":64,"tileheight":64,"tilecount":2,"columns":2,"margin":2,
+        "spacing":4,"image":"atlas.png","imagewidth":138,"imageheight":68,
+        "tiles":[{"id":1,"properties":[{"name":"height","type":"float","value":0.5}]}]}],)" +
+          layer));
+  const Map external = load_map(write_file("atlas_external.tmj", head + R"({"firstgid":1,"source":"atlas.tsx"}],)" + layer));
+  for (const Map* m : {&embedded, &external}) {
+    EXPECT_EQ(m->textures[static_cast<size_t>(m->at(0, 0).wall_texture)].texels, brick.texels);
+    EXPECT_EQ(m->textures[static_cast<size_t>(m->at(0, 1).wall_texture)].texels, stone.texels);
+    EXPECT_FLOAT_EQ(m->at(0, 1).height, 0.5f);
+    EXPECT_FLOAT_EQ(m->at(0, 0).height, 1.0f);
+  }
 }
 
 void expect_error(const std::string& path, const std::string& where, const std::string& what) {
