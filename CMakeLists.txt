@@ -51,7 +51,7 @@ find_package(ZLIB REQUIRED)
 # The library file only: tinyxml2's target adds a Windows-only define to
 # every source, which would rebuild (and un-share in ccache) the whole library.
 find_library(RAYCAST_TINYXML2 tinyxml2 REQUIRED)
-target_link_libraries(raycast PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB ${RAYCAST_TINYXML2})
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ZLIB::ZLIB ${RAYCAST_TINYXML2})
 
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})

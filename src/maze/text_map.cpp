@@ -209,7 +209,7 @@ Map parse_text_map(const std::string& text_in, const std::string& source, const 
           start_loc = loc(t);
         } else if (key == "fog") {
           map.fog = number(value, loc(t), key);
-          if (map.fog < 0) throw Error(loc(t), "fog: expected a number >= 0");
+          if (!(map.fog >= 0 && map.fog <= 100)) throw Error(loc(t), "fog: expected a number from 0 to 100");
         } else if (key == "sky") {
           unsigned v = 0;
           const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v, 16);
@@ -259,10 +259,12 @@ Map parse_text_map(const std::string& text_in, const std::string& source, const 
       } else if (key == "floor") {
         need_value();
         e.cell.floor = static_cast<float>(number(value, loc(t), key));
+        if (!(std::abs(e.cell.floor) <= 64)) throw Error(loc(t), "floor: expected a height in [-64, 64]");
         e.has_floor = true;
       } else if (key == "ceiling") {
         need_value();
         e.cell.ceiling = static_cast<float>(number(value, loc(t), key));
+        if (!(std::abs(e.cell.ceiling) <= 64)) throw Error(loc(t), "ceiling: expected a height in [-64, 64]");
         e.has_ceiling = true;
       } else if (key == "empty") {
         empty = true;

@@ -405,7 +405,7 @@ Map load_tiled_map(const std::string& file) {
     Tile props;
     props.properties = json_properties(root, file, "");
     map.fog = L.property_number(&props, "fog", map.fog, "properties");
-    if (map.fog < 0) fail(file, "properties", "fog must be >= 0");
+    if (!(map.fog >= 0 && map.fog <= 100)) fail(file, "properties", "fog must be from 0 to 100");
   }
 
   const json& sets = member(root, "tilesets", file, "");
@@ -520,6 +520,9 @@ Map load_tiled_map(const std::string& file) {
   for (size_t at = 0; at < map.cells.size(); ++at) {
     Cell& c = map.cells[at];
     if (c.is_wall() && c.height < 0) c.height = c.ceiling;
+    if (!(std::abs(c.floor) <= 64 && std::abs(c.ceiling) <= 64 && c.height <= 64))
+      fail(file, "layers", fmt::format("cell {},{}: heights must be within [-64, 64]",
+                                       at % static_cast<size_t>(map.width), at / static_cast<size_t>(map.width)));
     if (c.is_wall() && !(c.height > 0)) fail(file, "layers", "a wall's height must be positive");
     if (!(c.ceiling > c.floor))
       fail(file, "layers", fmt::format("cell {},{}: the ceiling ({}) must be above the floor ({})",

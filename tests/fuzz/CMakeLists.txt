@@ -32,8 +32,12 @@ target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYC
 # fuzzer-no-link: coverage instrumentation for the library without a main().
 target_compile_options(raycast_fuzzlib PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_libraries(raycast_fuzzlib PUBLIC fmt::fmt TBB::tbb PNG::PNG)
+# raycast maze's Tiled reader (src/maze): zlib and tinyxml2.
+find_package(ZLIB REQUIRED)
+find_library(RAYCAST_TINYXML2 tinyxml2 REQUIRED)
+target_link_libraries(raycast_fuzzlib PUBLIC ZLIB::ZLIB ${RAYCAST_TINYXML2})
 
-foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh fuzz_revolve)
+foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh fuzz_revolve fuzz_maze)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
