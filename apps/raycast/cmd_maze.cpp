@@ -290,6 +290,10 @@ void run_maze(const MazeCliOptions& opt) {
   if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, opt.threads);
 
   Map map = maze::load_map(opt.map);
+  for (const std::string& w : map.warnings) {
+    if (opt.strict) throw Error(w + " (--strict)");
+    if (!opt.quiet) fmt::print(stderr, "raycast: warning: {}\n", w);
+  }
   if (opt.open >= 0)
     for (maze::Cell& c : map.cells)
       if (c.kind == maze::CellKind::kDoor) c.open = static_cast<float>(opt.open);
@@ -407,7 +411,7 @@ void add_maze_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "Print the columns' wall hits (or the benchmark's figures) as JSON");
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--quiet", opt->quiet, "Print nothing but errors");
-  cmd->add_flag("--strict,--hardwarnings", opt->strict, "Turn warnings into errors (the maze has none yet)");
+  cmd->add_flag("--strict,--hardwarnings", opt->strict, "Turn warnings into errors");
   cmd->callback([opt] { run_maze(*opt); });
 }
 

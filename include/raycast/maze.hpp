@@ -72,6 +72,9 @@ struct Map {
   bool has_start = false;
   double fog = 0.08;  // shading: brightness 1 / (1 + fog * distance)
   uint32_t sky = 0xff000000;  // what a ray that leaves the map shows
+  /// Located messages about things that are legal but likely mistakes (a
+  /// legend entry for a character the map does not use); --strict fails on them.
+  std::vector<std::string> warnings;
 
   bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < width && j < height; }
   Cell& at(int i, int j) { return cells[static_cast<size_t>(j) * static_cast<size_t>(width) + static_cast<size_t>(i)]; }

@@ -348,6 +348,12 @@ Map parse_text_map(const std::string& text_in, const std::string& source, const 
                     fmt::format("the ceiling ({}) must be above the floor ({})", cell.ceiling, cell.floor));
       map.at(static_cast<int>(col), static_cast<int>(r)) = cell;
     }
+  for (const auto& [c, line] : legend_line) {
+    bool used = c == '.';
+    for (size_t r = 0; r < map_rows && !used; ++r) used = lines[r].find(c) != std::string_view::npos;
+    if (!used)
+      map.warnings.push_back(fmt::format("{}:{}:1: '{}' is described but not used in the map", source, line, c));
+  }
   for (int j = 0; j < map.height; ++j)
     for (int i = 0; i < map.width; ++i) {
       Cell& cell = map.at(i, j);

@@ -82,6 +82,21 @@ TEST(MazeCli, TiledAndTextLevelsGiveTheSamePicture) {
   EXPECT_GT(slurp(a).size(), 1000u);
 }
 
+TEST(MazeCli, StrictTurnsWarningsIntoErrors) {
+  const std::string map = ::testing::TempDir() + "maze_unused.txt";
+  std::ofstream(map) << "###\n#.#\n###\n---\nZ texture=wood\n";
+  auto r = shell(kBinary + " maze " + map + " -o /dev/null 2>&1");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("raycast: warning: " + map + ":5:1: 'Z' is described but not used"), std::string::npos) << r.out;
+  r = shell(kBinary + " maze " + map + " -o /dev/null --quiet 2>&1");
+  EXPECT_EQ(r.out, "");
+  r = shell(kBinary + " maze " + map + " -o /dev/null --strict 2>&1");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.out.find("raycast: error: " + map + ":5:1: 'Z' is described but not used in the map (--strict)"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(MazeCli, BenchmarkMode) {
   const auto r = shell(kBinary + " maze " + kLevel + " --size 64x48 --frames 4 --json --threads 2");
   ASSERT_EQ(r.status, 0) << r.out;
