@@ -75,6 +75,16 @@ target_include_directories(raycast
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> PUBLIC fmt::fmt TBB::tbb PNG::PNG)
 
+# What single modules need beyond the common libraries.
+# raycast maze (src/maze): Tiled maps are JSON (nlohmann), with zlib/gzip
+# layer data (zlib) and .tsx tilesets in XML (tinyxml2).
+find_package(ZLIB REQUIRED)
+# The library file only: tinyxml2's target adds a Windows-only define to
+# every source, which would rebuild (and un-share in ccache) the whole library.
+find_library(RAYCAST_TINYXML2 tinyxml2 REQUIRED)
+target_link_libraries(raycast_maze PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ZLIB::ZLIB ${RAYCAST_TINYXML2})
+
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
