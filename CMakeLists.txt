@@ -46,6 +46,15 @@ target_include_directories(raycast
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fmt TBB::tbb PNG::PNG)
 
+# Terrain (src/terrain, issue 20): GeoTIFF and SRTM .hgt height maps, and PNG
+# height codes, are read through GDAL (Debian's libgdal-dev).
+# GDAL's headers only where they are used, so the other sources' flags (and
+# their compiler cache) stay as they were.
+find_package(GDAL REQUIRED)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:${GDAL_LIBRARY}> $<INSTALL_INTERFACE:GDAL::GDAL>)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPERTIES INCLUDE_DIRECTORIES
+                            "${GDAL_INCLUDE_DIRS}")
+
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
@@ -72,6 +81,10 @@ if(RAYCAST_BUILD_TESTS)
   target_compile_definitions(raycast_tests PRIVATE RAYCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    RAYCAST_BINARY="$<TARGET_FILE:raycast_cli>")
   add_dependencies(raycast_tests raycast_cli)
+  # tests/terrain write GeoTIFF and .hgt files with GDAL's C API.
+  target_link_libraries(raycast_tests PRIVATE ${GDAL_LIBRARY})
+  file(GLOB RAYCAST_TERRAIN_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/terrain/*_test.cpp)
+  set_source_files_properties(${RAYCAST_TERRAIN_TESTS} PROPERTIES INCLUDE_DIRECTORIES "${GDAL_INCLUDE_DIRS}")
   include(GoogleTest)
   gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
   add_test(NAME install.find_package
@@ -80,6 +93,9 @@ if(RAYCAST_BUILD_TESTS)
 endif()
 
 if(RAYCAST_BUILD_BENCH)
+  # Terrain's error table and exact-mode scaling (bench/terrain/run.sh).
+  add_executable(raycast_terrain_bench bench/terrain/terrain_bench.cpp)
+  target_link_libraries(raycast_terrain_bench PRIVATE raycast raycast_options fmt::fmt TBB::tbb)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_executable(raycast_microbench bench/micro/primitives_bench.cpp)

@@ -9,7 +9,8 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nlohmann-json3-dev libpng-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3
           libsdl2-dev xvfb xauth x11-apps xdotool
-          openscad)
+          openscad
+          libgdal-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
