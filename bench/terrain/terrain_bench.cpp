@@ -48,8 +48,8 @@ int error_table(const std::string& picture_prefix) {
   struct Setting {
     double step, lod;
   };
-  const std::vector<Setting> settings{{0.25, 0.0005}, {0.5, 0.001}, {1, 0.002}, {1, 0.004},
-                                      {1, 0.008},     {2, 0.016},   {4, 0.03}};
+  const std::vector<Setting> settings{{0.25, 0.0005}, {0.5, 0.001}, {1, 0.002}, {1, 0.004}, {1, 0.008},
+                                      {1, 0.012},     {1, 0.016},   {1, 0.03},  {2, 0.016}, {4, 0.03}};
   fmt::print("| map | step (cells) | lod | mean depth error | 99th percentile | pixels differing (>1 % or hit/miss) | hit/miss only |\n");
   fmt::print("|---|---|---|---|---|---|---|\n");
   for (const uint64_t seed : {1u, 2u, 3u}) {

@@ -39,8 +39,9 @@ uint32_t lerp_rgba(uint32_t a, uint32_t b, uint32_t w) {  // w in [0, 256]
 // A level's bilinear cell at level coordinates (ul, vl): corner indices and weights.
 template <TerrainOutside M>
 struct Bilinear {
-  int i0, i1, k0, k1;
-  float fu, fv;
+  int i0 = 0, i1 = 0, k0 = 0, k1 = 0;
+  float fu = 0, fv = 0;
+  Bilinear() = default;
   Bilinear(const VoxelSpace::Level& lv, double ul, double vl) {
     if constexpr (M == TerrainOutside::kWrap) {
       const double fi = std::floor(ul), fk = std::floor(vl);
@@ -53,12 +54,13 @@ struct Bilinear {
       i1 = i0 + 1 == lv.w ? 0 : i0 + 1;
       k1 = k0 + 1 == lv.h ? 0 : k0 + 1;
     } else {
-      ul = std::clamp(ul, 0.0, static_cast<double>(lv.w - 1));
-      vl = std::clamp(vl, 0.0, static_cast<double>(lv.h - 1));
-      i0 = std::min(static_cast<int>(ul), lv.w - 1);
-      k0 = std::min(static_cast<int>(vl), lv.h - 1);
-      fu = static_cast<float>(ul - i0);
-      fv = static_cast<float>(vl - k0);
+      // Single precision is plenty within a level (2^24 texels a side).
+      const float u = std::clamp(static_cast<float>(ul), 0.0f, static_cast<float>(lv.w - 1));
+      const float v = std::clamp(static_cast<float>(vl), 0.0f, static_cast<float>(lv.h - 1));
+      i0 = std::min(static_cast<int>(u), lv.w - 1);
+      k0 = std::min(static_cast<int>(v), lv.h - 1);
+      fu = u - static_cast<float>(i0);
+      fv = v - static_cast<float>(k0);
       i1 = std::min(i0 + 1, lv.w - 1);
       k1 = std::min(k0 + 1, lv.h - 1);
     }
@@ -203,13 +205,8 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
     while (z <= z_end && ybuf > stop_row) {
       const double fz = f / z;  // independent of the height: its latency hides behind the fetches
       double u = (eye_x + z * dir_x) * inv_cx, v = (eye_y + z * dir_y) * inv_cy;
-      if constexpr (M == TerrainOutside::kVoid) {
-        if (!(u >= 0 && v >= 0 && u <= umax && v <= vmax)) {
-          z += dz;
-          dz = step0 + lod * z;
-          continue;
-        }
-      } else if constexpr (M == TerrainOutside::kWrap) {
+      // (Void: the march is already cut to the map's rectangle; rounding at its edges is clamped.)
+      if constexpr (M == TerrainOutside::kWrap) {
         u -= fd.nx * std::floor(u / fd.nx);
         v -= fd.ny * std::floor(v / fd.ny);
       }
@@ -235,9 +232,10 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
       const Texel &a00 = la->at(ba.i0, ba.k0), &a10 = la->at(ba.i1, ba.k0), &a01 = la->at(ba.i0, ba.k1),
                   &a11 = la->at(ba.i1, ba.k1);
       float h = (a00.h * (1 - ba.fu) + a10.h * ba.fu) * (1 - ba.fv) + (a01.h * (1 - ba.fu) + a11.h * ba.fu) * ba.fv;
-      const double sb = 0.5 * sa;
-      const Bilinear<M> bb(*lb, u * sb - 0.5 + 0.5 * sb, v * sb - 0.5 + 0.5 * sb);
+      Bilinear<M> bb;
       if (kMip && frac > 0) {
+        const double sb = 0.5 * sa;
+        bb = Bilinear<M>(*lb, u * sb - 0.5 + 0.5 * sb, v * sb - 0.5 + 0.5 * sb);
         const float hb = (lb->at(bb.i0, bb.k0).h * (1 - bb.fu) + lb->at(bb.i1, bb.k0).h * bb.fu) * (1 - bb.fv) +
                          (lb->at(bb.i0, bb.k1).h * (1 - bb.fu) + lb->at(bb.i1, bb.k1).h * bb.fu) * bb.fv;
         h += (hb - h) * frac;

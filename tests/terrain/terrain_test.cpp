@@ -340,6 +340,42 @@ TEST(TerrainRender, SameFramesForAnyThreadCount) {
   }
 }
 
+// Mip levels matched to the step keep distant terrain still as the eye moves:
+// between two frames a small step apart, the distant half of the picture
+// changes less with them than without.
+TEST(TerrainVoxelSpace, MipmapsSteadyTheDistance) {
+  const Terrain t = Terrain::generate(1024, 9);
+  TerrainCamera cam;
+  cam.position = {512, 20, t.info().max_height + 20};
+  cam.heading_deg = 90;
+  cam.pitch_deg = -4;
+  TerrainRenderOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.fog = false;
+  o.lod = 0.01;
+  auto flicker = [&](bool mipmaps) {
+    o.mipmaps = mipmaps;
+    const TerrainFrame a = t.render(cam, o);
+    TerrainCamera moved = cam;
+    moved.position.y += 0.37;  // a fraction of a cell: the samples slide over the map
+    const TerrainFrame b = t.render(moved, o);
+    double sum = 0;
+    int n = 0;
+    // Rows near the horizon: the distant terrain.
+    const double horizon = 0.5 * o.height + 0.5 * o.height / std::tan(30 * M_PI / 180) * std::tan(-4 * M_PI / 180);
+    for (int r = static_cast<int>(horizon) + 2; r < static_cast<int>(horizon) + 30; ++r)
+      for (int c = 0; c < o.width; ++c) {
+        const uint32_t pa = a.rgba[static_cast<size_t>(r) * o.width + c], pb = b.rgba[static_cast<size_t>(r) * o.width + c];
+        for (int k = 0; k < 3; ++k) sum += std::abs(static_cast<int>((pa >> (8 * k)) & 0xFF) - static_cast<int>((pb >> (8 * k)) & 0xFF));
+        ++n;
+      }
+    return sum / n;
+  };
+  const double with = flicker(true), without = flicker(false);
+  EXPECT_LT(with, 0.7 * without) << with << " " << without;
+}
+
 TEST(TerrainRender, ShadowsDarkenTheGroundBehindAWall) {
   // A wall along y = 100; the sun low in the north: the ground just south of the wall is in shadow.
   const int n = 201;
