@@ -102,7 +102,9 @@ int error_table(const std::string& picture_prefix) {
 int scaling(int frames) {
   // The same 8192 m square at every size (cell = 8192 m / side), the same eye.
   const double extent = 8192;
-  fmt::print("| map side | cell (m) | Mrays/s | ns per ray | ns per ray / log2(side) |\n|---|---|---|---|---|\n");
+  fmt::print(
+      "| map side | cell (m) | Mrays/s | ns per ray | ns per ray / log2(side) | blocks visited per ray | visits / log2(side) |\n"
+      "|---|---|---|---|---|---|---|\n");
   for (int side : {512, 1024, 2048, 4096, 8192}) {
     const Terrain t = Terrain::generate(side, 11, extent / side);
     TerrainCamera cam;
@@ -118,15 +120,17 @@ int scaling(int frames) {
     TerrainFrame f;
     t.render(cam, o, f);  // builds the max mipmap
     double seconds = 0;
-    uint64_t rays = 0;
+    uint64_t rays = 0, visits = 0;
     for (int k = 0; k < frames; ++k) {
       t.render(cam, o, f);
       seconds += f.seconds;
       rays += f.rays;
+      visits += f.visits;
     }
     const double ns = 1e9 * seconds / static_cast<double>(rays);
-    fmt::print("| {} | {:.3f} | {:.2f} | {:.0f} | {:.1f} |\n", side, extent / side, rays / seconds / 1e6, ns,
-               ns / std::log2(side));
+    const double per_ray = static_cast<double>(visits) / static_cast<double>(rays);
+    fmt::print("| {} | {:.3f} | {:.2f} | {:.0f} | {:.1f} | {:.1f} | {:.2f} |\n", side, extent / side,
+               rays / seconds / 1e6, ns, ns / std::log2(side), per_ray, per_ray / std::log2(side));
   }
   return 0;
 }

@@ -79,6 +79,7 @@ struct TerrainFrame {
   std::vector<float> depth;  ///< width · height, when asked for
   double seconds = 0;        ///< the render alone
   uint64_t rays = 0;         ///< rays cast (exact: primary + shadow; Voxel Space: columns)
+  uint64_t visits = 0;       ///< exact: max-mipmap blocks and cells the primary rays visited
 };
 
 /// One ray's first hit on the terrain.

@@ -121,16 +121,22 @@ template float MaxMipmap::bound<TerrainOutside::kWrap>(int, int64_t, int64_t) co
 ExactCaster::ExactCaster(const HeightField& field, const MaxMipmap& mipmap, TerrainOutside outside)
     : field_(field), mipmap_(mipmap), outside_(outside) {}
 
-CastHit ExactCaster::cast(const Vec3& o, const Vec3& d, double t_max) const {
+CastHit ExactCaster::cast(const Vec3& o, const Vec3& d, double t_max, uint64_t* visits) const {
+  uint64_t n = 0;
+  CastHit h;
   switch (outside_) {
     case TerrainOutside::kVoid:
-      return cast_impl<TerrainOutside::kVoid>(o, d, t_max);
+      h = cast_impl<TerrainOutside::kVoid>(o, d, t_max, n);
+      break;
     case TerrainOutside::kClamp:
-      return cast_impl<TerrainOutside::kClamp>(o, d, t_max);
+      h = cast_impl<TerrainOutside::kClamp>(o, d, t_max, n);
+      break;
     case TerrainOutside::kWrap:
-      return cast_impl<TerrainOutside::kWrap>(o, d, t_max);
+      h = cast_impl<TerrainOutside::kWrap>(o, d, t_max, n);
+      break;
   }
-  return {};
+  if (visits) *visits += n;
+  return h;
 }
 
 // The patch of cell (ci, ck) against the ray over t in [ta, tb]. With the
@@ -190,7 +196,7 @@ bool ExactCaster::cell_hit(int64_t ci, int64_t ck, double ox, double oy, double 
 }
 
 template <TerrainOutside M>
-CastHit ExactCaster::cast_impl(const Vec3& o, const Vec3& d, double t_max) const {
+CastHit ExactCaster::cast_impl(const Vec3& o, const Vec3& d, double t_max, uint64_t& visits) const {
   const HeightField& f = field_;
   CastHit hit;
   const double ox = o.x / f.cell_x, oy = o.y / f.cell_y, oz = o.z;
@@ -231,7 +237,7 @@ CastHit ExactCaster::cast_impl(const Vec3& o, const Vec3& d, double t_max) const
   int64_t bi = block_of(ox + t * dx, dx, s), bk = block_of(oy + t * dy, dy, s);
   const double inv_dx = 1 / dx, inv_dy = 1 / dy;
   const int64_t step_i = dx > 0 ? 1 : -1, step_k = dy > 0 ? 1 : -1;
-  for (;;) {
+  for (;; ++visits) {
     const double tx = dx != 0 ? (static_cast<double>(dx > 0 ? bi + 1 : bi) * s - ox) * inv_dx : kInf;
     const double ty = dy != 0 ? (static_cast<double>(dy > 0 ? bk + 1 : bk) * s - oy) * inv_dy : kInf;
     const double t_exit = std::min(tx, ty);

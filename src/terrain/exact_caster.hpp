@@ -57,15 +57,16 @@ class ExactCaster {
  public:
   ExactCaster(const HeightField& field, const MaxMipmap& mipmap, TerrainOutside outside);
 
-  /// First hit of o + t·d with t in [0, t_max].
-  CastHit cast(const Vec3& o, const Vec3& d, double t_max) const;
+  /// First hit of o + t·d with t in [0, t_max]; adds the blocks and cells
+  /// visited to `*visits` when it is given.
+  CastHit cast(const Vec3& o, const Vec3& d, double t_max, uint64_t* visits = nullptr) const;
 
   const HeightField& field() const { return field_; }
   TerrainOutside outside() const { return outside_; }
 
  private:
   template <TerrainOutside M>
-  CastHit cast_impl(const Vec3& o, const Vec3& d, double t_max) const;
+  CastHit cast_impl(const Vec3& o, const Vec3& d, double t_max, uint64_t& visits) const;
   template <TerrainOutside M>
   bool cell_hit(int64_t ci, int64_t ck, double ox, double oy, double oz, double dx, double dy, double dz,
                 double ta, double tb, CastHit& out) const;

@@ -164,7 +164,10 @@ HeightField load_height_file(const std::string& path, const TerrainLoadOptions& 
   info.source = path;
   info.columns = nx;
   info.rows = ny;
-  double cell_x = options.cell, cell_y = options.cell, scale = options.height_scale, offset = 0;
+  // A PNG's (and an unreferenced raster's) cells are square: --cell both ways.
+  double cell_x = options.cell;
+  double cell_y = cell_x;
+  double scale = options.height_scale, offset = 0;
   bool flip_x = false, flip_y = false;
   if (png) {
     if (!(cell_x > 0) || !std::isfinite(cell_x)) throw Error(loc, "the cell size must be positive");

@@ -285,17 +285,18 @@ void Terrain::render(const TerrainCamera& camera, const TerrainRenderOptions& o,
     in_arena([&] { vs->render(camera, o, far, frame.rgba.data(), o.want_depth ? frame.depth.data() : nullptr); });
     frame.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     frame.rays = static_cast<uint64_t>(o.width);
+    frame.visits = 0;
     return;
   }
 
   const ExactCaster caster = impl_->caster(o.outside);  // builds the mipmap, outside the timing
   const Basis b = camera_basis(camera, o.height);
   const Vec3 sun = terrain::sun_direction(o.sun_azimuth_deg, o.sun_elevation_deg);
-  std::atomic<uint64_t> shadow_rays{0};
+  std::atomic<uint64_t> shadow_rays{0}, visits{0};
   const auto start = std::chrono::steady_clock::now();
   in_arena([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, o.height), [&](const tbb::blocked_range<int>& rows) {
-      uint64_t shadows = 0;
+      uint64_t shadows = 0, steps = 0;
       for (int r = rows.begin(); r != rows.end(); ++r) {
         const Vec3 row_dir = b.forward * b.f - b.up * (r + 0.5 - 0.5 * o.height);
         for (int c = 0; c < o.width; ++c) {
@@ -303,7 +304,8 @@ void Terrain::render(const TerrainCamera& camera, const TerrainRenderOptions& o,
           // `far` is a horizontal distance, as in Voxel Space.
           const double horizontal = std::hypot(d.x, d.y);
           const CastHit h = caster.cast(camera.position, d,
-                                        horizontal > 0 ? far / horizontal : std::numeric_limits<double>::infinity());
+                                        horizontal > 0 ? far / horizontal : std::numeric_limits<double>::infinity(),
+                                        &steps);
           const size_t at = static_cast<size_t>(r) * o.width + c;
           if (!h.hit) {
             frame.rgba[at] = terrain::to_rgba8(terrain::sky(horizontal > 0 ? d.z / horizontal : 1e9 * d.z));
@@ -319,10 +321,12 @@ void Terrain::render(const TerrainCamera& camera, const TerrainRenderOptions& o,
         }
       }
       shadow_rays += shadows;
+      visits += steps;
     });
   });
   frame.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   frame.rays = n + shadow_rays.load();
+  frame.visits = visits.load();
 }
 
 TerrainFrame Terrain::render(const TerrainCamera& camera, const TerrainRenderOptions& options) const {
