@@ -304,8 +304,8 @@ CastHit march_reference(const HeightField& f, TerrainOutside outside, const Vec3
     return std::isnan(h) ? kInf : p.z - h;
   };
   CastHit hit;
-  double prev_t = 0, prev_g = gap(0);
-  if (prev_g <= 0) {
+  double prev_t = 0;
+  if (gap(0) <= 0) {
     hit.hit = true;
     return hit;
   }
@@ -323,9 +323,7 @@ CastHit march_reference(const HeightField& f, TerrainOutside outside, const Vec3
       hit.t = hi;
       return hit;
     }
-    (void)prev_g;
     prev_t = t;
-    prev_g = g;
     if (t >= t_max) return hit;
   }
 }

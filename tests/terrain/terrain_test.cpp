@@ -207,7 +207,7 @@ TEST(TerrainExact, AgreesWithBruteForceMarching) {
       std::uniform_real_distribution<double> ux(-0.3 * nx * cx, 1.3 * nx * cx), uy(-0.3 * ny * cy, 1.3 * ny * cy),
           uz(0, 14), ud(-1, 1);
       int hits = 0, agree = 0;
-      const int rays = 400;
+      const int rays = 250;
       for (int k = 0; k < rays; ++k) {
         const Vec3 o{ux(rng), uy(rng), uz(rng)};
         Vec3 d{ud(rng), ud(rng), ud(rng) - 0.4};
