@@ -1,7 +1,10 @@
 // raycast terrain as a user runs it: frames and depth maps written, the
 // same bytes for any thread count, the benchmark, usage and input errors.
+#include <fcntl.h>
 #include <gdal.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -57,6 +60,24 @@ TEST(TerrainCli, BenchmarkMode) {
   EXPECT_GT(j["memset_ms_per_frame"].get<double>(), 0);
   // --frames is the benchmark: without --json (or --play) it is a usage error.
   EXPECT_EQ(shell(kBinary + " terrain --generate 64 --frames 4 2>/dev/null").status, 2);
+}
+
+// The window: a scripted flight of a few frames under Xvfb (skipped where
+// there is none). The lock is the one tests/view holds for its X servers,
+// so the servers of tests run side by side do not start and stop together.
+TEST(TerrainCli, PlayFliesInAWindow) {
+  if (shell("command -v xvfb-run >/dev/null && command -v Xvfb >/dev/null").status != 0)
+    GTEST_SKIP() << "no Xvfb";
+  const int lock = open((::testing::TempDir() + "raycast_xvfb.lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (lock >= 0) flock(lock, LOCK_EX);
+  const auto r = shell("xvfb-run -a -s '-screen 0 640x480x24' " + kBinary +
+                       " terrain --generate 64 --play --frames 5 --json --size 96x64 2>&1");
+  if (lock >= 0) close(lock);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["frames"], 5);
+  EXPECT_EQ(j["window"], true);
+  EXPECT_GT(j["fps"].get<double>(), 0);
 }
 
 TEST(TerrainCli, UsageErrorsExitTwo) {
