@@ -50,10 +50,15 @@ target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fm
 # height codes, are read through GDAL (Debian's libgdal-dev).
 # GDAL's headers only where they are used, so the other sources' flags (and
 # their compiler cache) stay as they were.
+# (-isystem: GDAL's headers are not ours to lint; clang-tidy's header filter matches */include/*.)
 find_package(GDAL REQUIRED)
 target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:${GDAL_LIBRARY}> $<INSTALL_INTERFACE:GDAL::GDAL>)
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPERTIES INCLUDE_DIRECTORIES
-                            "${GDAL_INCLUDE_DIRS}")
+set(RAYCAST_GDAL_INCLUDES "")
+foreach(dir ${GDAL_INCLUDE_DIRS})
+  list(APPEND RAYCAST_GDAL_INCLUDES "-isystem" "${dir}")
+endforeach()
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPERTIES COMPILE_OPTIONS
+                            "${RAYCAST_GDAL_INCLUDES}")
 
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
@@ -84,7 +89,7 @@ if(RAYCAST_BUILD_TESTS)
   # tests/terrain write GeoTIFF and .hgt files with GDAL's C API.
   target_link_libraries(raycast_tests PRIVATE ${GDAL_LIBRARY})
   file(GLOB RAYCAST_TERRAIN_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/terrain/*_test.cpp)
-  set_source_files_properties(${RAYCAST_TERRAIN_TESTS} PROPERTIES INCLUDE_DIRECTORIES "${GDAL_INCLUDE_DIRS}")
+  set_source_files_properties(${RAYCAST_TERRAIN_TESTS} PROPERTIES COMPILE_OPTIONS "${RAYCAST_GDAL_INCLUDES}")
   include(GoogleTest)
   gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
   add_test(NAME install.find_package

@@ -249,7 +249,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
           // Bilinear in each level, blended between the two: weights summing to 256.
           ColorSum sum;
           const float wa = 256.0f * (1 - frac);
-          const auto w_of = [](float w) { return static_cast<uint32_t>(w + 0.5f); };
+          const auto w_of = [](float w) { return static_cast<uint32_t>(std::lrint(w)); };  // w >= 0
           const uint32_t ta = w_of(wa);
           const uint32_t w00 = w_of(wa * (1 - ba.fu) * (1 - ba.fv)), w10 = w_of(wa * ba.fu * (1 - ba.fv)),
                          w01 = w_of(wa * (1 - ba.fu) * ba.fv);
@@ -275,7 +275,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
         const double dist = z * hlen;
         if (dist > fog_from) {
           const float share = fog_share(dist, far);
-          if (share > 0) color = lerp_rgba(color, haze, static_cast<uint32_t>(share * 256.0f + 0.5f));
+          if (share > 0) color = lerp_rgba(color, haze, static_cast<uint32_t>(std::lrint(share * 256.0f)));
         }
         for (int r = row; r < ybuf; ++r) column[static_cast<size_t>(r) * width] = color;
         if constexpr (kDepth) {
