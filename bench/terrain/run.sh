@@ -14,7 +14,7 @@ raycast=$build/raycast
 tool=$build/raycast_terrain_bench
 
 echo "## Voxel Space, 1920x1080, 2 threads, 2048² map (300 frames of a flight)"
-for setting in "1 0.004" "1 0.008" "2 0.016"; do
+for setting in "1 0.004" "1 0.008" "1 0.012" "1 0.016" "1 0.03"; do
   set -- $setting
   "$raycast" terrain --generate 2048 --seed 1 --size 1920x1080 --threads 2 --at 1024,60,330 --pitch -8 \
     --step "$1" --lod "$2" --frames 300 --json
@@ -24,4 +24,4 @@ echo "## Error table (480x270, pitch 0, generated 1024² maps)"
 "$tool" error "$out/compare" 2
 
 echo "## Exact mode scaling (640x360, primary rays, 2 threads)"
-"$tool" scaling 3 2
+"$tool" scaling 2 2
