@@ -85,6 +85,20 @@ find_library(RAYCAST_TINYXML2 tinyxml2 REQUIRED)
 target_link_libraries(raycast_maze PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ZLIB::ZLIB ${RAYCAST_TINYXML2})
 
+# Terrain (src/terrain, issue 20): GeoTIFF and SRTM .hgt height maps, and PNG
+# height codes, are read through GDAL (Debian's libgdal-dev).
+# GDAL's headers only where they are used, so the other sources' flags (and
+# their compiler cache) stay as they were.
+# (-isystem: GDAL's headers are not ours to lint; clang-tidy's header filter matches */include/*.)
+find_package(GDAL REQUIRED)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:${GDAL_LIBRARY}> $<INSTALL_INTERFACE:GDAL::GDAL>)
+set(RAYCAST_GDAL_INCLUDES "")
+foreach(dir ${GDAL_INCLUDE_DIRS})
+  list(APPEND RAYCAST_GDAL_INCLUDES "-isystem" "${dir}")
+endforeach()
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPERTIES COMPILE_OPTIONS
+                            "${RAYCAST_GDAL_INCLUDES}")
+
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
@@ -111,6 +125,10 @@ if(RAYCAST_BUILD_TESTS)
   target_compile_definitions(raycast_tests PRIVATE RAYCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    RAYCAST_BINARY="$<TARGET_FILE:raycast_cli>")
   add_dependencies(raycast_tests raycast_cli)
+  # tests/terrain write GeoTIFF and .hgt files with GDAL's C API.
+  target_link_libraries(raycast_tests PRIVATE ${GDAL_LIBRARY})
+  file(GLOB RAYCAST_TERRAIN_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/terrain/*_test.cpp)
+  set_source_files_properties(${RAYCAST_TERRAIN_TESTS} PROPERTIES COMPILE_OPTIONS "${RAYCAST_GDAL_INCLUDES}")
   include(GoogleTest)
   gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
   # The layer check on the tree, and on a copy with one upward include added,
@@ -125,6 +143,9 @@ if(RAYCAST_BUILD_TESTS)
 endif()
 
 if(RAYCAST_BUILD_BENCH)
+  # Terrain's error table and exact-mode scaling (bench/terrain/run.sh).
+  add_executable(raycast_terrain_bench bench/terrain/terrain_bench.cpp)
+  target_link_libraries(raycast_terrain_bench PRIVATE raycast raycast_options fmt::fmt TBB::tbb)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_executable(raycast_microbench bench/micro/primitives_bench.cpp)
