@@ -45,6 +45,11 @@ target_include_directories(raycast
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:raycast_options> fmt::fmt TBB::tbb PNG::PNG)
+# Volume rendering (src/volume, issue 21): zlib for .nii.gz and gzip NRRD /
+# compressed MetaImage voxels; nlohmann_json (header-only) for transfer
+# function files.
+find_package(ZLIB REQUIRED)
+target_link_libraries(raycast PRIVATE ZLIB::ZLIB nlohmann_json::nlohmann_json)
 
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})

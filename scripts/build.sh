@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nlohmann-json3-dev libpng-dev
+packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nlohmann-json3-dev libpng-dev zlib1g-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3
           libsdl2-dev xvfb xauth x11-apps xdotool
           openscad)

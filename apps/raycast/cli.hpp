@@ -64,5 +64,6 @@ void add_mass_command(CLI::App& app);
 void add_edges_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_view_command(CLI::App& app);
+void add_volume_command(CLI::App& app);  // cmd_volume.cpp (issue 21)
 
 }  // namespace raycast::cli

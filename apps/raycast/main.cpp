@@ -194,6 +194,7 @@ int main(int argc, char** argv) {
   cli::add_bench_command(app);
   cli::add_mass_command(app);
   cli::add_view_command(app);
+  cli::add_volume_command(app);
   // Every command reads a scene, so every command takes definitions for a .scad.
   for (CLI::App* sub : app.get_subcommands({}))
     sub->add_option("-D,--define", cli::g_defines, "NAME=VALUE for a .scad model (passed to openscad as -D)")

@@ -1,0 +1,317 @@
+// The volume of the region above an iso-value (inside an optional clipping
+// solid), by rays parallel to z: each ray's length inside the region is
+// exact for the trilinear field up to the root refinement, and the area
+// integral is globally adaptive Gauss–Kronrod (7–15, tensor product over x
+// and y; the rule's |K15 − G7| is its error estimate), splitting the cell
+// with the largest error, as QUADPACK's QAG does (Piessens et al. 1983) and
+// as `raycast mass` does along each axis.
+//
+// The sampling error — how far the trilinear region may be from the object
+// that was scanned — is estimated by measuring the same region in the
+// volume averaged 2×2×2: |V(h) − V(2h)|, the first-order Richardson bound
+// (the reconstruction converges at least linearly in the voxel size).
+//
+// This uses the public Scene API only: the generic per-ray integration entry
+// point in raycast/mass.hpp (issue 27) did not exist when this was written.
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+
+#include "volume/volume_io.hpp"
+
+namespace raycast::volume {
+
+namespace {
+
+constexpr double kXgk[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+                            0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+                            0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+                            0.207784955007898467600689403773245, 0.0};
+constexpr double kWgk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+                            0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+                            0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+                            0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
+// Gauss 7 weights for the Kronrod nodes 1, 3, 5 (index 1, 3, 5 in kXgk) and the centre.
+constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+                           0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+
+// Node n (0..14) on [-1, 1], its Kronrod weight and its Gauss weight (0 if not a Gauss node).
+void node(int n, double& x, double& wk, double& wg) {
+  if (n == 14) {
+    x = 0;
+    wk = kWgk[7];
+    wg = kWg[3];
+    return;
+  }
+  const int j = n / 2;
+  x = (n % 2 == 0 ? -1 : 1) * kXgk[j];
+  wk = kWgk[j];
+  wg = j % 2 == 1 ? kWg[j / 2] : 0.0;
+}
+
+struct Field {
+  const Volume& vol;
+  Affine inv;
+  double iso;
+  const Scene* clip;
+  Vec3 lo, hi;  // world box of the voxel centres
+
+  // The length of the ray (x, y, ·) ∥ z inside {f > iso} ∩ clip.
+  double length_at(double x, double y) const {
+    // Spans of the ray inside the box (and the clip), as world z.
+    std::vector<std::pair<double, double>> spans;
+    const Vec3 origin{x, y, lo.z - 1};
+    const Vec3 o = apply_affine(inv, origin);
+    const Vec3 d{inv[0][2], inv[1][2], inv[2][2]};  // index change per mm of z
+    double t0 = -1e300, t1 = 1e300;
+    const double hx[3] = {vol.nx - 1.0, vol.ny - 1.0, vol.nz - 1.0};
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-300) {
+        if (o[a] < 0 || o[a] > hx[a]) return 0;
+        continue;
+      }
+      double ta = (0 - o[a]) / d[a], tb = (hx[a] - o[a]) / d[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    if (!(t0 < t1)) return 0;
+    if (clip != nullptr) {
+      for (const Segment& s : clip->segments(Ray{origin, {0, 0, 1}, t0, t1}))
+        spans.emplace_back(std::max(t0, s.in.t), std::min(t1, s.out.t));
+    } else {
+      spans.emplace_back(t0, t1);
+    }
+    // March each span at half the smallest index step, refine sign changes.
+    const double dlen = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+    const double h = 0.5 / dlen;
+    double total = 0;
+    auto f = [&](double t) { return static_cast<double>(trilinear(vol, o + d * t)) - iso; };
+    auto root = [&](double a, double b, double fa, double fb) {
+      for (int it = 0; it < 40 && b - a > 1e-9 * h; ++it) {
+        double c = a - fa * (b - a) / (fb - fa);
+        if (!(c > a && c < b) || it % 3 == 2) c = 0.5 * (a + b);
+        const double fc = f(c);
+        if ((fc > 0) == (fa > 0)) {
+          a = c;
+          fa = fc;
+        } else {
+          b = c;
+          fb = fc;
+        }
+      }
+      return fa != fb ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
+    };
+    for (const auto& [a0, b0] : spans) {
+      if (!(a0 < b0)) continue;
+      double ta = a0, fa = f(ta);
+      double inside_from = fa > 0 ? ta : -1;
+      const int n = std::max(1, static_cast<int>(std::ceil((b0 - a0) / h)));
+      for (int s = 1; s <= n; ++s) {
+        const double tb = s == n ? b0 : a0 + (b0 - a0) * s / n;
+        const double fb = f(tb);
+        if ((fa > 0) != (fb > 0)) {
+          const double r = root(ta, tb, fa, fb);
+          if (fa > 0) {
+            total += r - inside_from;
+            inside_from = -1;
+          } else {
+            inside_from = r;
+          }
+        }
+        ta = tb;
+        fa = fb;
+      }
+      if (inside_from >= 0) total += b0 - inside_from;
+    }
+    return total;  // mm (t is world z)
+  }
+};
+
+struct Cell {
+  double x0, x1, y0, y1, value, error;
+  bool operator<(const Cell& o) const { return error < o.error; }
+};
+
+// One cell by the 15×15 Kronrod rule, its error |K − G| with the 7×7 Gauss rule.
+Cell integrate(const Field& field, double x0, double x1, double y0, double y1, uint64_t& rays) {
+  double k = 0, g = 0;
+  const double cx = 0.5 * (x0 + x1), hx = 0.5 * (x1 - x0), cy = 0.5 * (y0 + y1), hy = 0.5 * (y1 - y0);
+  for (int b = 0; b < 15; ++b) {
+    double yb, wkb, wgb;
+    node(b, yb, wkb, wgb);
+    for (int a = 0; a < 15; ++a) {
+      double xa, wka, wga;
+      node(a, xa, wka, wga);
+      const double v = field.length_at(cx + hx * xa, cy + hy * yb);
+      k += wka * wkb * v;
+      g += wga * wgb * v;
+    }
+  }
+  rays += 225;
+  return {x0, x1, y0, y1, k * hx * hy, std::abs(k - g) * hx * hy};
+}
+
+struct Result {
+  double value = 0, error = 0;
+  bool converged = false;
+  uint64_t rays = 0;
+};
+
+Result adaptive(const Field& field, double tolerance, const std::atomic<bool>* cancel) {
+  // Start from 8 × 8 cells over the box, refine the worst 16 at a time.
+  const int n0 = 8;
+  if (!(field.hi.x > field.lo.x && field.hi.y > field.lo.y && field.hi.z > field.lo.z)) {
+    Result none;
+    none.converged = true;
+    return none;
+  }
+  std::vector<Cell> start(n0 * n0);
+  std::vector<uint64_t> rays(start.size(), 0);
+  const double dx = (field.hi.x - field.lo.x) / n0, dy = (field.hi.y - field.lo.y) / n0;
+  tbb::parallel_for(0, n0 * n0, [&](int c) {
+    const int i = c % n0, j = c / n0;
+    start[static_cast<size_t>(c)] = integrate(field, field.lo.x + i * dx, field.lo.x + (i + 1) * dx,
+                                              field.lo.y + j * dy, field.lo.y + (j + 1) * dy, rays[static_cast<size_t>(c)]);
+  });
+  std::priority_queue<Cell> heap(start.begin(), start.end());
+  Result r;
+  for (uint64_t x : rays) r.rays += x;
+  const uint64_t kMaxRays = 2'000'000;
+  while (true) {
+    double value = 0, error = 0;
+    {
+      auto copy = heap;
+      while (!copy.empty()) {
+        value += copy.top().value;
+        error += copy.top().error;
+        copy.pop();
+      }
+    }
+    r.value = value;
+    r.error = error;
+    if (error <= tolerance * std::max(std::abs(value), 1e-300) || error == 0) {
+      r.converged = true;
+      return r;
+    }
+    if (r.rays > kMaxRays) return r;
+    if (cancel != nullptr && cancel->load()) throw Error("interrupted");
+    std::vector<Cell> worst;
+    while (!heap.empty() && worst.size() < 16) {
+      worst.push_back(heap.top());
+      heap.pop();
+    }
+    std::vector<Cell> kids(worst.size() * 4);
+    std::vector<uint64_t> kr(kids.size(), 0);
+    tbb::parallel_for(size_t{0}, kids.size(), [&](size_t q) {
+      const Cell& c = worst[q / 4];
+      const double mx = 0.5 * (c.x0 + c.x1), my = 0.5 * (c.y0 + c.y1);
+      const int part = static_cast<int>(q % 4);
+      const double ax = part & 1 ? mx : c.x0, bx = part & 1 ? c.x1 : mx;
+      const double ay = part & 2 ? my : c.y0, by = part & 2 ? c.y1 : my;
+      kids[q] = integrate(field, ax, bx, ay, by, kr[q]);
+    });
+    for (size_t q = 0; q < kids.size(); ++q) {
+      heap.push(kids[q]);
+      r.rays += kr[q];
+    }
+  }
+}
+
+Volume halve(const Volume& v) {
+  Volume h;
+  h.nx = std::max(1, v.nx / 2);
+  h.ny = std::max(1, v.ny / 2);
+  h.nz = std::max(1, v.nz / 2);
+  h.data.assign(h.voxel_count(), 0.0f);
+  for (int k = 0; k < h.nz; ++k)
+    for (int j = 0; j < h.ny; ++j)
+      for (int i = 0; i < h.nx; ++i) {
+        double s = 0;
+        int n = 0;
+        for (int c = 0; c < 8; ++c) {
+          const int a = std::min(v.nx - 1, 2 * i + (c & 1)), b = std::min(v.ny - 1, 2 * j + ((c >> 1) & 1)),
+                    e = std::min(v.nz - 1, 2 * k + ((c >> 2) & 1));
+          s += v.at(a, b, e);
+          ++n;
+        }
+        h.data[(static_cast<size_t>(k) * h.ny + static_cast<size_t>(j)) * h.nx + static_cast<size_t>(i)] =
+            static_cast<float>(s / n);
+      }
+  // The new voxel centres: the old ones' mean, (2i + 0.5) in old indices.
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) h.affine[r][c] = 2 * v.affine[r][c];
+    h.affine[r][3] = v.affine[r][3] + 0.5 * (v.affine[r][0] + v.affine[r][1] + v.affine[r][2]);
+  }
+  return h;
+}
+
+Field make_field(const Volume& v, const MeasureOptions& o, const Volume& box_of) {
+  Field f{v, inverse_affine(v), o.iso, o.clip, {}, {}};
+  Vec3 lo{1e300, 1e300, 1e300}, hi = -lo;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 w = box_of.to_world({(c & 1) ? box_of.nx - 1.0 : 0.0, (c & 2) ? box_of.ny - 1.0 : 0.0,
+                                    (c & 4) ? box_of.nz - 1.0 : 0.0});
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], w[a]);
+      hi[a] = std::max(hi[a], w[a]);
+    }
+  }
+  if (o.clip != nullptr) {
+    const Bounds b = o.clip->bounds();
+    if (b.empty) throw Error("measure: the clipping solid is empty");
+    if (b.bounded)
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(lo[a], b.lo[a]);
+        hi[a] = std::min(hi[a], b.hi[a]);
+      }
+  }
+  f.lo = lo;
+  f.hi = hi;
+  return f;
+}
+
+}  // namespace
+
+Measurement measure(const Volume& vol, const MeasureOptions& opt) {
+  if (vol.data.empty()) throw Error("measure: no voxels");
+  if (!(opt.tolerance > 0)) throw Error("measure: the tolerance must be positive");
+  const auto start = std::chrono::steady_clock::now();
+  Measurement m;
+  auto body = [&] {
+    const Result fine = adaptive(make_field(vol, opt, vol), opt.tolerance, opt.cancel);
+    m.volume.value = fine.value;
+    m.quadrature_error = fine.error;
+    m.converged = fine.converged;
+    m.rays = fine.rays;
+    if (vol.nx >= 4 && vol.ny >= 4 && vol.nz >= 4) {
+      const Volume coarse = halve(vol);
+      // The coarse volume's own box is a little smaller; integrate over the fine one.
+      const Result c = adaptive(make_field(coarse, opt, vol), opt.tolerance, opt.cancel);
+      m.sampling_error = std::abs(fine.value - c.value);
+      m.rays += c.rays;
+    }
+  };
+  if (opt.threads > 0) {
+    tbb::task_arena arena(opt.threads);
+    arena.execute(body);
+  } else {
+    body();
+  }
+  m.volume.error = m.quadrature_error + m.sampling_error;
+  m.tolerance = opt.tolerance;
+  if (opt.density > 0) {
+    // g/cm³ × mm³ / 1000 = g.
+    m.mass.value = opt.density * m.volume.value / 1000;
+    m.mass.error = opt.density * m.volume.error / 1000;
+  }
+  m.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return m;
+}
+
+}  // namespace raycast::volume
