@@ -138,7 +138,8 @@ struct RenderResult {
   int width = 0, height = 0;
   std::vector<float> rgb;     // linear RGB, row 0 at the top
   std::vector<float> values;  // per pixel: the projected value (mip/minip/average), the opacity
-                              // (composite, shaded), the value at the surface (iso); NaN on a miss
+                              // (composite, shaded; 0 on a miss), the distance to the surface
+                              // (iso); NaN on a miss
   std::vector<float> depth;   // distance along the ray to the iso surface (or where the opacity
                               // passes 0.5); +inf on a miss
   uint64_t samples = 0;       // trilinear samples taken

@@ -226,8 +226,10 @@ struct Caster {
 
   // March one ray (world origin and unit direction) over the spans [t0, t1]
   // (already inside the volume box); `jitter` in [0, 1).
+  // `column` (axis views): the first voxel of the ray's voxel column and the
+  // stride between its voxels; sample m is then exactly voxel m.
   PixelOut cast(const Vec3& origin, const Vec3& dir, const Span* spans, int nspans, double jitter,
-                uint64_t& samples) const {
+                uint64_t& samples, const float* column = nullptr, size_t stride = 0) const {
     const Vec3 o = im.to_index(origin);
     const Vec3 d = im.dir_to_index(dir);
     PixelOut out;
@@ -272,7 +274,9 @@ struct Caster {
             const Vec3 lo{double(c1 * kCell), double(c2 * kCell), double(c3 * kCell)};
             const Vec3 hi = lo + Vec3{kCell, kCell, kCell};
             clip_box(o, d, lo, hi, e0, e1);
-            const double next = std::ceil(e1 / step - jitter);
+            // (A hair early: a sample on the boundary belongs to the next cell,
+            // and an extra sample in an empty cell changes nothing.)
+            const double next = std::ceil(e1 / step - jitter - 1e-6);
             prev_t = std::max(t0, (std::max(next, m + 1) - 1 + jitter) * step);
             m = std::max(next, m + 1);
             first = false;
@@ -280,7 +284,7 @@ struct Caster {
           }
         }
         ++samples;
-        const float v = im.sample(p);
+        const float v = column != nullptr ? column[static_cast<size_t>(m) * stride] : im.sample(p);
         switch (opt.mode) {
           case Mode::kComposite:
           case Mode::kShaded: {
@@ -475,6 +479,13 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
   const double ortho_px = cam.height / res.height;
   const Vec3 box_hi{double(vol.nx - 1), double(vol.ny - 1), double(vol.nz - 1)};
   const int tiles_x = (res.width + kTile - 1) / kTile, tiles_y = (res.height + kTile - 1) / kTile;
+  // Axis views read the voxels of a column directly.
+  const size_t strides[3] = {1, static_cast<size_t>(vol.nx), static_cast<size_t>(vol.nx) * static_cast<size_t>(vol.ny)};
+  const size_t stride = axis >= 0 ? strides[axis] : 0;
+  auto column_start = [&](int x, int y) {
+    return vol.data.data() + static_cast<size_t>(x) * strides[(axis + 1) % 3] +
+           static_cast<size_t>(y) * strides[(axis + 2) % 3];
+  };
   std::atomic<uint64_t> total_samples{0};
   std::atomic<bool> cancelled{false};
   auto run_tile = [&](int tile) {
@@ -543,12 +554,14 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
         const double jitter = axis >= 0 || !opt.jitter ? 0.0 : pixel_jitter(x, y);
         const PixelOut p = spans.empty() ? [&] {
           PixelOut q;
+          if (opt.mode == Mode::kComposite || opt.mode == Mode::kShaded) q.value = 0;  // no opacity
           const double C[3] = {0, 0, 0};
           caster.finish(q, C, 0);
           return q;
         }()
                                          : caster.cast(ray.origin, ray.dir, spans.data(),
-                                                       static_cast<int>(spans.size()), jitter, samples);
+                                                       static_cast<int>(spans.size()), jitter, samples,
+                                                       axis >= 0 ? column_start(x, y) : nullptr, stride);
         const size_t pix = static_cast<size_t>(y) * static_cast<size_t>(res.width) + static_cast<size_t>(x);
         res.rgb[3 * pix] = p.r;
         res.rgb[3 * pix + 1] = p.g;
