@@ -287,6 +287,7 @@ void run_volume(const VolumeCliOptions& opt) {
   const Renderer renderer(vol);
   if (opt.frames > 0) {
     // The benchmark: N pictures, orbiting one degree per frame.
+    const Camera first = ro2.camera;
     const auto t0 = std::chrono::steady_clock::now();
     uint64_t samples = 0;
     for (int f = 0; f < opt.frames; ++f) {
@@ -300,6 +301,13 @@ void run_volume(const VolumeCliOptions& opt) {
                      {"width", width},             {"height", height},
                      {"samples", samples},         {"mode", opt.mode},
                      {"threads", opt.threads}};
+    if (view_axis < 0)
+      j["camera"] = {{"eye", {first.eye.x, first.eye.y, first.eye.z}},
+                     {"center", {first.center.x, first.center.y, first.center.z}},
+                     {"up", {first.up.x, first.up.y, first.up.z}},
+                     {"fov", first.fov},
+                     {"orbit_degrees_per_frame", opt.camera.empty() ? 1 : 0}};
+    j["step_mm"] = opt.step > 0 ? opt.step : std::min({vol.spacing(0), vol.spacing(1), vol.spacing(2)});
     fmt::print("{}\n", j.dump(2));
     return;
   }

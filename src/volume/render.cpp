@@ -18,6 +18,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <numbers>
 
 #include "volume/volume_io.hpp"
@@ -31,6 +33,12 @@ constexpr int kTable = 4096;      // transfer-function table entries
 constexpr int kTile = 16;         // pixels per tile edge
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// ceil for |x| < 2^62 without a libm call (x86-64 without SSE4.1 has no rounding instruction).
+inline double fast_ceil(double x) {
+  const double f = static_cast<double>(static_cast<int64_t>(x));
+  return f < x ? f + 1 : f;
+}
+
 struct Entry {
   float r, g, b, a;  // colour × alpha (premultiplied), alpha for one step
 };
@@ -43,6 +51,10 @@ struct Renderer::Impl {
   std::vector<float> cmin, cmax;  // per cell, over the voxels its samples can read
   double inv[3][4] = {};          // world → index
   float vmin = 0, vmax = 0;
+  // The last picture's transfer-function table and empty cells, and what they were made for.
+  std::mutex cache_mutex;
+  std::shared_ptr<const void> cache;
+  std::vector<double> cache_key;
 
   explicit Impl(const Volume& v) : vol(v) {
     cx = std::max(1, (v.nx - 1 + kCell - 1) / kCell);
@@ -71,6 +83,16 @@ struct Renderer::Impl {
     const auto [lo, hi] = v.range();
     vmin = lo;
     vmax = hi;
+    imax = std::max(v.nx - 2, 0), jmax = std::max(v.ny - 2, 0), kmax = std::max(v.nz - 2, 0);
+    sy = static_cast<size_t>(v.nx), sz = sy * static_cast<size_t>(v.ny);
+    ox = v.nx > 1 ? 1 : 0, oy = v.ny > 1 ? sy : 0, oz = v.nz > 1 ? sz : 0;
+    bool whole = static_cast<double>(hi) - lo <= 65535 && std::abs(lo) < 1e7f;
+    for (size_t i = 0; whole && i < v.data.size(); ++i) whole = v.data[i] == std::floor(v.data[i]);
+    if (whole) {
+      q.resize(v.data.size());
+      q_base = lo;
+      for (size_t i = 0; i < v.data.size(); ++i) q[i] = static_cast<uint16_t>(v.data[i] - lo);
+    }
     const Affine m = inverse_affine(v);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) inv[r][c] = m[r][c];
@@ -91,7 +113,42 @@ struct Renderer::Impl {
             inv[0][2] * g.x + inv[1][2] * g.y + inv[2][2] * g.z};
   }
 
-  float sample(const Vec3& p) const { return trilinear(vol, p); }
+  // The voxels as 16-bit offsets from the minimum where every value is a
+  // whole number within 65535 of it (CT and most MR data): half the memory
+  // of floats, so twice the voxels in the caches. The values are the same.
+  std::vector<uint16_t> q;
+  float q_base = 0;
+
+  // The per-sample path: sizes and strides worked out once. Samples lie in
+  // the box of voxel centres (to rounding), so integer clamps of the cell
+  // suffice; they also keep any point's reads inside the array.
+  int imax = 0, jmax = 0, kmax = 0;  // the last cell's first voxel per axis
+  size_t sy = 0, sz = 0, ox = 0, oy = 0, oz = 0;
+
+  template <typename T>
+  float sample_in(const T* data, const Vec3& p) const {
+    const int i = std::clamp(static_cast<int>(p.x), 0, imax);
+    const int j = std::clamp(static_cast<int>(p.y), 0, jmax);
+    const int k = std::clamp(static_cast<int>(p.z), 0, kmax);
+    const float fx = static_cast<float>(p.x - i), fy = static_cast<float>(p.y - j), fz = static_cast<float>(p.z - k);
+    const T* d = data + static_cast<size_t>(i) + static_cast<size_t>(j) * sy + static_cast<size_t>(k) * sz;
+    const float d000 = static_cast<float>(d[0]), d100 = static_cast<float>(d[ox]);
+    const float d010 = static_cast<float>(d[oy]), d110 = static_cast<float>(d[oy + ox]);
+    const float d001 = static_cast<float>(d[oz]), d101 = static_cast<float>(d[oz + ox]);
+    const float d011 = static_cast<float>(d[oz + oy]), d111 = static_cast<float>(d[oz + oy + ox]);
+    const float c00 = d000 + fx * (d100 - d000);
+    const float c10 = d010 + fx * (d110 - d010);
+    const float c01 = d001 + fx * (d101 - d001);
+    const float c11 = d011 + fx * (d111 - d011);
+    const float c0 = c00 + fy * (c10 - c00);
+    const float c1 = c01 + fy * (c11 - c01);
+    return c0 + fz * (c1 - c0);
+  }
+
+  float sample(const Vec3& p) const {
+    if (!q.empty()) return q_base + sample_in(q.data(), p);
+    return sample_in(vol.data.data(), p);
+  }
 
   // The gradient of the interpolated field by central differences (half a voxel each way), in world units.
   Vec3 gradient(const Vec3& p) const {
@@ -103,9 +160,11 @@ struct Renderer::Impl {
   }
 
   size_t cell_of(const Vec3& p, int& c1, int& c2, int& c3) const {
-    c1 = std::clamp(static_cast<int>(std::floor(p.x)) / kCell, 0, cx - 1);
-    c2 = std::clamp(static_cast<int>(std::floor(p.y)) / kCell, 0, cy - 1);
-    c3 = std::clamp(static_cast<int>(std::floor(p.z)) / kCell, 0, cz - 1);
+    // p is inside the box of voxel centres (to rounding): truncation is floor there.
+    c1 = std::clamp(static_cast<int>(p.x) >> 3, 0, cx - 1);
+    c2 = std::clamp(static_cast<int>(p.y) >> 3, 0, cy - 1);
+    c3 = std::clamp(static_cast<int>(p.z) >> 3, 0, cz - 1);
+    static_assert(kCell == 8);
     return (static_cast<size_t>(c3) * cy + static_cast<size_t>(c2)) * cx + static_cast<size_t>(c1);
   }
 };
@@ -216,11 +275,24 @@ struct PixelOut {
   float alpha = 0;
 };
 
+struct CachedSkip {
+  Table table;
+  std::vector<uint8_t> cell_dist;
+  Vec3 tight_lo, tight_hi;
+  bool nothing;
+};
+
 struct Caster {
   const Renderer::Impl& im;
   const RenderOptions& opt;
   Table table;
-  std::vector<uint8_t> cell_empty;  // composite/shaded: no opacity; iso: max below iso
+  // Composite, shaded, iso: 0 for a cell that may show something (opacity
+  // somewhere in its value range; iso: its maximum reaches the iso-value),
+  // else the chessboard distance in cells to the nearest such cell (capped):
+  // every cell closer than that is empty too, so a ray leaps over them all.
+  std::vector<uint8_t> cell_dist;
+  Vec3 tight_lo, tight_hi;  // index box of the cells that may show something
+  bool nothing = false;     // no such cell at all
   double step = 1;
   Shade shade;
 
@@ -230,34 +302,67 @@ struct Caster {
   // stride between its voxels; sample m is then exactly voxel m.
   PixelOut cast(const Vec3& origin, const Vec3& dir, const Span* spans, int nspans, double jitter,
                 uint64_t& samples, const float* column = nullptr, size_t stride = 0) const {
+    switch (opt.mode) {
+      case Mode::kComposite:
+        return cast_mode<Mode::kComposite>(origin, dir, spans, nspans, jitter, samples, column, stride);
+      case Mode::kShaded:
+        return cast_mode<Mode::kShaded>(origin, dir, spans, nspans, jitter, samples, column, stride);
+      case Mode::kMip:
+        return cast_mode<Mode::kMip>(origin, dir, spans, nspans, jitter, samples, column, stride);
+      case Mode::kMinip:
+        return cast_mode<Mode::kMinip>(origin, dir, spans, nspans, jitter, samples, column, stride);
+      case Mode::kAverage:
+        return cast_mode<Mode::kAverage>(origin, dir, spans, nspans, jitter, samples, column, stride);
+      case Mode::kIso:
+        break;
+    }
+    return cast_mode<Mode::kIso>(origin, dir, spans, nspans, jitter, samples, column, stride);
+  }
+
+  // One mode's march, the mode fixed at compile time (no switch per sample).
+  template <Mode M>
+  PixelOut cast_mode(const Vec3& origin, const Vec3& dir, const Span* spans, int nspans, double jitter,
+                     uint64_t& samples, const float* column, size_t stride) const {
     const Vec3 o = im.to_index(origin);
     const Vec3 d = im.dir_to_index(dir);
     PixelOut out;
     double C[3] = {0, 0, 0}, A = 0;
-    double best = opt.mode == Mode::kMip ? -kInf : kInf;
+    double best = M == Mode::kMip ? -kInf : kInf;
     double sum = 0;
     int count = 0;
     bool hit = false;
     const bool skip = opt.skip_empty;
     const double term = opt.early_termination ? opt.termination_opacity : 2.0;
+    const bool leap = skip && !cell_dist.empty();
+    const double inv_step = 1 / step;
+    // For the leaps: the exit from a box is min over axes of (far face − o) / d.
+    const Vec3 inv_d{d.x != 0 ? 1 / d.x : kInf, d.y != 0 ? 1 / d.y : kInf, d.z != 0 ? 1 / d.z : kInf};
+    const int pos[3] = {d.x >= 0 ? 1 : 0, d.y >= 0 ? 1 : 0, d.z >= 0 ? 1 : 0};
+    double b0 = -kInf, b1 = kInf;
+    if (leap && (nothing || !clip_box(o, d, tight_lo, tight_hi, b0, b1))) nspans = 0;
     for (int s = 0; s < nspans && !hit; ++s) {
-      const double t0 = spans[s].t0, t1 = spans[s].t1;
-      double m = std::ceil(t0 / step - jitter);
-      bool first = true;
+      // Samples outside the box of cells that may show something can be left out.
+      const double t0 = std::max(spans[s].t0, b0), t1 = std::min(spans[s].t1, b1);
+      if (t0 > t1) continue;
+      double m = fast_ceil(t0 * inv_step - jitter);
+      bool first = t0 == spans[s].t0;  // the span's own start (not moved in)
       double prev_t = t0;
+      double full_until = -kInf;  // the ray is in a cell known to be full until here
       while (true) {
         const double t = (m + jitter) * step;
         if (t > t1) break;
         const Vec3 p = o + d * t;
-        if (skip) {
+        if (skip && !(leap && t < full_until)) {
           int c1, c2, c3;
           const size_t cell = im.cell_of(p, c1, c2, c3);
           bool empty = false;
-          switch (opt.mode) {
+          int reach = 1;  // cells of the leap: the cell, or the cube of 2·reach − 1 cells around it
+          switch (M) {
             case Mode::kComposite:
             case Mode::kShaded:
             case Mode::kIso:
-              empty = cell_empty[cell] != 0;
+              reach = cell_dist[cell];
+              empty = reach != 0;
               break;
             case Mode::kMip:
               empty = im.cmax[cell] <= best;
@@ -268,15 +373,28 @@ struct Caster {
             case Mode::kAverage:
               break;
           }
-          if (empty && !(first && opt.mode == Mode::kIso)) {
+          if (leap && !empty) {
+            // Where the ray leaves this full cell: no look-ups before that.
+            const int cc[3] = {c1, c2, c3};
+            full_until = kInf;
+            for (int a = 0; a < 3; ++a) {
+              if (inv_d[a] == kInf) continue;
+              const double face = (cc[a] + pos[a]) * double(kCell);
+              full_until = std::min(full_until, (face - o[a]) * inv_d[a]);
+            }
+          }
+          if (empty && !(first && M == Mode::kIso)) {
             // To the first sample past the cell: the exit through the cell's box.
-            double e0, e1;
-            const Vec3 lo{double(c1 * kCell), double(c2 * kCell), double(c3 * kCell)};
-            const Vec3 hi = lo + Vec3{kCell, kCell, kCell};
-            clip_box(o, d, lo, hi, e0, e1);
+            const int cc[3] = {c1, c2, c3};
+            double e1 = kInf;
+            for (int a = 0; a < 3; ++a) {
+              if (inv_d[a] == kInf) continue;
+              const double face = (pos[a] != 0 ? cc[a] + reach : cc[a] - reach + 1) * double(kCell);
+              e1 = std::min(e1, (face - o[a]) * inv_d[a]);
+            }
             // (A hair early: a sample on the boundary belongs to the next cell,
             // and an extra sample in an empty cell changes nothing.)
-            const double next = std::ceil(e1 / step - jitter - 1e-6);
+            const double next = fast_ceil(e1 * inv_step - jitter - 1e-6);
             prev_t = std::max(t0, (std::max(next, m + 1) - 1 + jitter) * step);
             m = std::max(next, m + 1);
             first = false;
@@ -285,14 +403,14 @@ struct Caster {
         }
         ++samples;
         const float v = column != nullptr ? column[static_cast<size_t>(m) * stride] : im.sample(p);
-        switch (opt.mode) {
+        switch (M) {
           case Mode::kComposite:
           case Mode::kShaded: {
             const Entry& e = table.entries[static_cast<size_t>(table.index(v))];
             if (e.a > 0) {
               double w = 1 - A;
               double r = e.r, g = e.g, b = e.b;
-              if (opt.mode == Mode::kShaded) {
+              if constexpr (M == Mode::kShaded) {
                 Vec3 n = im.gradient(p);
                 const double len = length(n);
                 if (len > 0) {
@@ -373,7 +491,7 @@ struct Caster {
         m += 1;
       }
     }
-    switch (opt.mode) {
+    switch (M) {
       case Mode::kComposite:
       case Mode::kShaded:
         out.value = static_cast<float>(A);
@@ -422,16 +540,89 @@ struct Caster {
 };
 
 // Sets up the caster for the options: step, table, empty cells.
-Caster make_caster(const Renderer::Impl& im, const RenderOptions& opt, double step) {
-  Caster c{im, opt, {}, {}, step, {}};
+Caster build_caster(const Renderer::Impl& im, const RenderOptions& opt, double step) {
+  Caster c{im, opt, {}, {}, {}, {}, false, step, {}};
+  std::vector<uint8_t> full;  // 1: the cell may show something
   if (opt.mode == Mode::kComposite || opt.mode == Mode::kShaded) {
     c.table = build_table(opt.tf, step, im.vmin, im.vmax);
-    c.cell_empty.resize(im.cmin.size());
-    for (size_t i = 0; i < im.cmin.size(); ++i) c.cell_empty[i] = c.table.any_opaque(im.cmin[i], im.cmax[i]) ? 0 : 1;
+    full.resize(im.cmin.size());
+    for (size_t i = 0; i < im.cmin.size(); ++i) full[i] = c.table.any_opaque(im.cmin[i], im.cmax[i]) ? 1 : 0;
   } else if (opt.mode == Mode::kIso) {
-    c.cell_empty.resize(im.cmin.size());
-    for (size_t i = 0; i < im.cmin.size(); ++i) c.cell_empty[i] = im.cmax[i] < opt.iso ? 1 : 0;
+    full.resize(im.cmin.size());
+    for (size_t i = 0; i < im.cmin.size(); ++i) full[i] = im.cmax[i] >= opt.iso ? 1 : 0;
   }
+  if (full.empty()) return c;
+  // The chessboard (L∞) distance to the nearest full cell: a chamfer
+  // transform with unit weights over the 26 neighbours, one pass forward and
+  // one back (Rosenfeld & Pfaltz 1966), exact for this metric; capped.
+  constexpr int kMaxLeap = 64;
+  const int nx = im.cx, ny = im.cy, nz = im.cz;
+  auto at = [&](int i, int j, int k) {
+    return (static_cast<size_t>(k) * static_cast<size_t>(ny) + static_cast<size_t>(j)) * static_cast<size_t>(nx) +
+           static_cast<size_t>(i);
+  };
+  c.cell_dist.assign(full.size(), static_cast<uint8_t>(kMaxLeap));
+  int lo[3] = {nx, ny, nz}, hi[3] = {-1, -1, -1};
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        if (full[at(i, j, k)] != 0) {
+          c.cell_dist[at(i, j, k)] = 0;
+          lo[0] = std::min(lo[0], i), hi[0] = std::max(hi[0], i);
+          lo[1] = std::min(lo[1], j), hi[1] = std::max(hi[1], j);
+          lo[2] = std::min(lo[2], k), hi[2] = std::max(hi[2], k);
+        }
+  if (hi[0] < 0) {
+    c.nothing = true;
+    return c;
+  }
+  c.tight_lo = {double(lo[0] * kCell), double(lo[1] * kCell), double(lo[2] * kCell)};
+  c.tight_hi = {std::min(double((hi[0] + 1) * kCell), im.vol.nx - 1.0),
+                std::min(double((hi[1] + 1) * kCell), im.vol.ny - 1.0),
+                std::min(double((hi[2] + 1) * kCell), im.vol.nz - 1.0)};
+  for (int pass = 0; pass < 2; ++pass) {
+    const int sgn = pass == 0 ? 1 : -1;
+    for (int kk = 0; kk < nz; ++kk)
+      for (int jj = 0; jj < ny; ++jj)
+        for (int ii = 0; ii < nx; ++ii) {
+          const int i = pass == 0 ? ii : nx - 1 - ii, j = pass == 0 ? jj : ny - 1 - jj,
+                    k = pass == 0 ? kk : nz - 1 - kk;
+          uint8_t& here = c.cell_dist[at(i, j, k)];
+          if (here == 0) continue;
+          int best = here;
+          // The 13 neighbours already visited in this pass's order.
+          for (int dk = -1; dk <= 0; ++dk)
+            for (int dj = -1; dj <= 1; ++dj)
+              for (int di = -1; di <= 1; ++di) {
+                if (dk == 0 && (dj > 0 || (dj == 0 && di >= 0))) continue;
+                const int a = i + sgn * di, b = j + sgn * dj, e = k + sgn * dk;
+                if (a < 0 || b < 0 || e < 0 || a >= nx || b >= ny || e >= nz) continue;
+                best = std::min(best, c.cell_dist[at(a, b, e)] + 1);
+              }
+          here = static_cast<uint8_t>(std::min(best, kMaxLeap));
+        }
+  }
+  return c;
+}
+
+// The same, from the renderer's cache when the mode, the transfer function,
+// the iso-value and the step are those of the last picture.
+Caster make_caster(Renderer::Impl& im, const RenderOptions& opt, double step) {
+  auto key_of = [&] {
+    std::vector<double> key{static_cast<double>(opt.mode), opt.iso, step, opt.tf.relative ? 1.0 : 0.0};
+    for (const auto& p : opt.tf.points) key.insert(key.end(), {p.value, p.r, p.g, p.b, p.opacity});
+    return key;
+  };
+  std::vector<double> key = key_of();
+  const std::lock_guard<std::mutex> lock(im.cache_mutex);
+  if (im.cache != nullptr && im.cache_key == key) {
+    const CachedSkip& c = *static_cast<const CachedSkip*>(im.cache.get());
+    return Caster{im, opt, c.table, c.cell_dist, c.tight_lo, c.tight_hi, c.nothing, step, {}};
+  }
+  Caster c = build_caster(im, opt, step);
+  auto entry = std::make_shared<CachedSkip>(CachedSkip{c.table, c.cell_dist, c.tight_lo, c.tight_hi, c.nothing});
+  im.cache = entry;
+  im.cache_key = std::move(key);
   return c;
 }
 
@@ -445,7 +636,7 @@ void check_options(const Volume& vol, const RenderOptions& opt) {
 }  // namespace
 
 RenderResult Renderer::render(const RenderOptions& opt) const {
-  const Impl& im = *impl_;
+  Impl& im = *impl_;
   const Volume& vol = im.vol;
   check_options(vol, opt);
   const auto start = std::chrono::steady_clock::now();

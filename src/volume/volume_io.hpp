@@ -42,9 +42,9 @@ inline Vec3 apply_affine(const Affine& a, const Vec3& p) {
 }
 
 /// Trilinear interpolation at an index-space point, clamped to the box of
-/// the voxel centres.
-inline float trilinear(const Volume& vol, const Vec3& p) {
-  const int nx = vol.nx, ny = vol.ny, nz = vol.nz;
+/// the voxel centres, in voxels of type T (float, or uint16 offsets).
+template <typename T>
+inline float trilinear_at(const T* data, int nx, int ny, int nz, const Vec3& p) {
   const double x = std::clamp(p.x, 0.0, static_cast<double>(nx - 1));
   const double y = std::clamp(p.y, 0.0, static_cast<double>(ny - 1));
   const double z = std::clamp(p.z, 0.0, static_cast<double>(nz - 1));
@@ -54,15 +54,22 @@ inline float trilinear(const Volume& vol, const Vec3& p) {
   const float fx = static_cast<float>(x - i), fy = static_cast<float>(y - j), fz = static_cast<float>(z - k);
   const size_t sy = static_cast<size_t>(nx), sz = sy * static_cast<size_t>(ny);
   const size_t ox = nx > 1 ? 1 : 0, oy = ny > 1 ? sy : 0, oz = nz > 1 ? sz : 0;
-  const float* d =
-      vol.data.data() + static_cast<size_t>(i) + static_cast<size_t>(j) * sy + static_cast<size_t>(k) * sz;
-  const float c00 = d[0] + fx * (d[ox] - d[0]);
-  const float c10 = d[oy] + fx * (d[oy + ox] - d[oy]);
-  const float c01 = d[oz] + fx * (d[oz + ox] - d[oz]);
-  const float c11 = d[oz + oy] + fx * (d[oz + oy + ox] - d[oz + oy]);
+  const T* d = data + static_cast<size_t>(i) + static_cast<size_t>(j) * sy + static_cast<size_t>(k) * sz;
+  const float d000 = static_cast<float>(d[0]), d100 = static_cast<float>(d[ox]);
+  const float d010 = static_cast<float>(d[oy]), d110 = static_cast<float>(d[oy + ox]);
+  const float d001 = static_cast<float>(d[oz]), d101 = static_cast<float>(d[oz + ox]);
+  const float d011 = static_cast<float>(d[oz + oy]), d111 = static_cast<float>(d[oz + oy + ox]);
+  const float c00 = d000 + fx * (d100 - d000);
+  const float c10 = d010 + fx * (d110 - d010);
+  const float c01 = d001 + fx * (d101 - d001);
+  const float c11 = d011 + fx * (d111 - d011);
   const float c0 = c00 + fy * (c10 - c00);
   const float c1 = c01 + fy * (c11 - c01);
   return c0 + fz * (c1 - c0);
+}
+
+inline float trilinear(const Volume& vol, const Vec3& p) {
+  return trilinear_at(vol.data.data(), vol.nx, vol.ny, vol.nz, p);
 }
 
 }  // namespace raycast::volume
