@@ -33,7 +33,7 @@ struct VolumeCliOptions {
   int threads = 0, frames = 0;
   bool json = false, verbose = false, quiet = false, strict = false;
   bool measure = false;
-  double density = 0, tolerance = 1e-4;
+  double density = 0, tolerance = 1e-3;
   bool play = false;
 };
 
@@ -121,7 +121,11 @@ void run_volume(const VolumeCliOptions& opt) {
   // Usage first, before any file is read.
   const Mode mode = parse_mode(opt.mode);
   int width = 0, height = 0;
-  parse_size(opt.size, width, height);
+  try {
+    parse_size(opt.size, width, height);
+  } catch (const UsageError& e) {
+    throw UsageError(fmt::format("volume: {}", e.what()));
+  }
   if (opt.threads < 0) throw UsageError("volume: --threads: expected a positive count");
   if (opt.frames < 0) throw UsageError("volume: --frames: expected a positive count");
   if (opt.frames > 0 && !opt.json) throw UsageError("volume: --frames N is the benchmark mode: give --json too");
@@ -374,7 +378,7 @@ void add_volume_command(CLI::App& app) {
   cmd->add_option("--frames", opt->frames, "Benchmark: render N frames (with --json)");
   cmd->add_flag("--measure", opt->measure, "Report the volume of the region above --iso (inside --clip)");
   cmd->add_option("--density", opt->density, "With --measure: density in g/cm^3 for a mass");
-  cmd->add_option("--tolerance", opt->tolerance, "With --measure: relative tolerance (default 1e-4)");
+  cmd->add_option("--tolerance", opt->tolerance, "With --measure: relative tolerance of the quadrature (default 1e-3)");
   cmd->add_flag("--play", opt->play, "Open a window (not built yet)");
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->add_flag("--verbose", opt->verbose, "Say more");

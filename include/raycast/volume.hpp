@@ -194,7 +194,7 @@ struct MeasureOptions {
   double iso = 0;
   double density = 0;  // g/cm³ for a mass; 0: no mass
   const Scene* clip = nullptr;
-  double tolerance = 1e-4;  // relative
+  double tolerance = 1e-3;  // relative, of the quadrature (the sampling error is usually larger)
   int threads = 0;
   const std::atomic<bool>* cancel = nullptr;
 };

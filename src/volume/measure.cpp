@@ -182,7 +182,7 @@ Result adaptive(const Field& field, double tolerance, const std::atomic<bool>* c
   std::priority_queue<Cell> heap(start.begin(), start.end());
   Result r;
   for (uint64_t x : rays) r.rays += x;
-  const uint64_t kMaxRays = 2'000'000;
+  const uint64_t kMaxRays = 1'000'000;  // then converged = false
   while (true) {
     double value = 0, error = 0;
     {
