@@ -152,11 +152,18 @@ struct Renderer::Impl {
 
   // The gradient of the interpolated field by central differences (half a voxel each way), in world units.
   Vec3 gradient(const Vec3& p) const {
+    // The points stay in the box of voxel centres (one-sided at its faces).
     const double h = 0.5;
-    Vec3 g{sample({p.x + h, p.y, p.z}) - sample({p.x - h, p.y, p.z}),
-           sample({p.x, p.y + h, p.z}) - sample({p.x, p.y - h, p.z}),
-           sample({p.x, p.y, p.z + h}) - sample({p.x, p.y, p.z - h})};
-    return gradient_to_world(g * (1 / (2 * h)));
+    const double hi[3] = {vol.nx - 1.0, vol.ny - 1.0, vol.nz - 1.0};
+    Vec3 g;
+    for (int a = 0; a < 3; ++a) {
+      Vec3 lo_p = p, hi_p = p;
+      lo_p[a] = std::clamp(p[a] - h, 0.0, hi[a]);
+      hi_p[a] = std::clamp(p[a] + h, 0.0, hi[a]);
+      const double span = hi_p[a] - lo_p[a];
+      g[a] = span > 0 ? (sample(hi_p) - sample(lo_p)) / span : 0.0;
+    }
+    return gradient_to_world(g);
   }
 
   size_t cell_of(const Vec3& p, int& c1, int& c2, int& c3) const {
@@ -191,7 +198,7 @@ struct Table {
   double lo = 0, scale = 0;         // entry = round((value − lo) · scale)
   int index(float v) const {
     const double e = (v - lo) * scale + 0.5;
-    return e <= 0 ? 0 : e >= kTable - 1 ? kTable - 1 : static_cast<int>(e);
+    return !(e > 0) ? 0 : e >= kTable - 1 ? kTable - 1 : static_cast<int>(e);  // NaN → 0
   }
   bool any_opaque(float vlo, float vhi) const {
     const int a = index(vlo), b = index(vhi);
@@ -392,6 +399,7 @@ struct Caster {
               const double face = (pos[a] != 0 ? cc[a] + reach : cc[a] - reach + 1) * double(kCell);
               e1 = std::min(e1, (face - o[a]) * inv_d[a]);
             }
+            if (!(e1 < t1)) break;  // past the span's end (and no huge value to round)
             // (A hair early: a sample on the boundary belongs to the next cell,
             // and an extra sample in an empty cell changes nothing.)
             const double next = fast_ceil(e1 * inv_step - jitter - 1e-6);
