@@ -197,7 +197,7 @@ void run_volume(const VolumeCliOptions& opt) {
     fmt::print(stderr, "volume: {} {}x{}x{} {} spacing {:.4g} x {:.4g} x {:.4g} mm\n", vol.source, vol.nx, vol.ny,
                vol.nz, vol.voxel_type, vol.spacing(0), vol.spacing(1), vol.spacing(2));
   if (!opt.save.empty()) {
-    write_nifti(opt.save, vol, opt.save_type, opt.save_type == "uint16" ? 1.0 : 1.0,
+    write_nifti(opt.save, vol, opt.save_type, 1.0,
                 opt.save_type == "uint16" ? -1024.0 : 0.0);
     if (opt.output.empty() && opt.slice.empty() && !opt.measure) return;
   }

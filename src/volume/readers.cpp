@@ -765,7 +765,7 @@ Volume read_metaimage(const std::string& file, const ReadOptions& options) {
     const std::vector<double> v = numbers(file, tm->line, "TransformMatrix", tm->value);
     if (v.size() < 9) fail(file, "TransformMatrix: expected 9 numbers", tm->line);
     for (int axis = 0; axis < 3; ++axis)
-      for (int r = 0; r < 3; ++r) dir[axis][r] = v[static_cast<size_t>(3 * axis + r)];
+      for (int r = 0; r < 3; ++r) dir[axis][r] = v[3 * static_cast<size_t>(axis) + static_cast<size_t>(r)];
   }
   double origin[3] = {0, 0, 0};
   const HeaderLine* of = find(lines, "offset");

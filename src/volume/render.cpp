@@ -698,7 +698,7 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
     std::vector<Ray> rays(static_cast<size_t>(n));
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
-        Ray& ray = rays[static_cast<size_t>((y - y0) * (x1 - x0) + (x - x0))];
+        Ray& ray = rays[static_cast<size_t>(y - y0) * static_cast<size_t>(x1 - x0) + static_cast<size_t>(x - x0)];
         if (axis >= 0) {
           // Through the centres of voxel column (x, y) along the axis, from its first voxel.
           Vec3 ijk;
@@ -727,7 +727,7 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
     uint64_t samples = 0;
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
-        const size_t r = static_cast<size_t>((y - y0) * (x1 - x0) + (x - x0));
+        const size_t r = static_cast<size_t>(y - y0) * static_cast<size_t>(x1 - x0) + static_cast<size_t>(x - x0);
         const Ray& ray = rays[r];
         double t0, t1;
         const Vec3 o = im.to_index(ray.origin), d = im.dir_to_index(ray.dir);

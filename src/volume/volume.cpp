@@ -102,7 +102,8 @@ void write_nifti(const std::string& path, const Volume& vol, const std::string& 
     for (int c = 0; c < 4; ++c)
       put<float>(h, 280 + 16 * static_cast<size_t>(r) + 4 * static_cast<size_t>(c),
                  static_cast<float>(vol.affine[r][c]));
-  std::memcpy(h + 344, "n+1\0", 4);
+  const unsigned char magic[4] = {'n', '+', '1', 0};
+  std::memcpy(h + 344, magic, sizeof magic);
   std::vector<unsigned char> bytes(vol.voxel_count() * static_cast<size_t>(voxel_bytes(vt)));
   for (size_t v = 0; v < vol.voxel_count(); ++v) {
     const double x = (vol.data[v] - inter) / slope;
