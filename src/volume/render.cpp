@@ -243,16 +243,21 @@ Table build_table(const TransferFunction& tf, double step, float vmin, float vma
   return t;
 }
 
-// Where the ray o + t d (index space) is inside [lo, hi] per axis: [t0, t1].
-bool clip_box(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
+// 1/d per axis (+inf where d is 0), so that boxes are clipped by products.
+Vec3 reciprocal(const Vec3& d) {
+  return {d.x != 0 ? 1 / d.x : kInf, d.y != 0 ? 1 / d.y : kInf, d.z != 0 ? 1 / d.z : kInf};
+}
+
+// Where the ray o + t d (index space; inv_d = reciprocal(d)) is inside [lo, hi] per axis: [t0, t1].
+bool clip_box(const Vec3& o, const Vec3& inv_d, const Vec3& lo, const Vec3& hi, double& t0, double& t1) {
   t0 = -kInf;
   t1 = kInf;
   for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0) {
+    if (inv_d[a] == kInf) {
       if (o[a] < lo[a] || o[a] > hi[a]) return false;
       continue;
     }
-    double ta = (lo[a] - o[a]) / d[a], tb = (hi[a] - o[a]) / d[a];
+    double ta = (lo[a] - o[a]) * inv_d[a], tb = (hi[a] - o[a]) * inv_d[a];
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
@@ -307,31 +312,29 @@ struct Caster {
   // (already inside the volume box); `jitter` in [0, 1).
   // `column` (axis views): the first voxel of the ray's voxel column and the
   // stride between its voxels; sample m is then exactly voxel m.
-  PixelOut cast(const Vec3& origin, const Vec3& dir, const Span* spans, int nspans, double jitter,
-                uint64_t& samples, const float* column = nullptr, size_t stride = 0) const {
+  PixelOut cast(const Vec3& dir, const Vec3& o, const Vec3& d, const Vec3& inv_d, const Span* spans, int nspans,
+                double jitter, uint64_t& samples, const float* column = nullptr, size_t stride = 0) const {
     switch (opt.mode) {
       case Mode::kComposite:
-        return cast_mode<Mode::kComposite>(origin, dir, spans, nspans, jitter, samples, column, stride);
+        return cast_mode<Mode::kComposite>(dir, o, d, inv_d, spans, nspans, jitter, samples, column, stride);
       case Mode::kShaded:
-        return cast_mode<Mode::kShaded>(origin, dir, spans, nspans, jitter, samples, column, stride);
+        return cast_mode<Mode::kShaded>(dir, o, d, inv_d, spans, nspans, jitter, samples, column, stride);
       case Mode::kMip:
-        return cast_mode<Mode::kMip>(origin, dir, spans, nspans, jitter, samples, column, stride);
+        return cast_mode<Mode::kMip>(dir, o, d, inv_d, spans, nspans, jitter, samples, column, stride);
       case Mode::kMinip:
-        return cast_mode<Mode::kMinip>(origin, dir, spans, nspans, jitter, samples, column, stride);
+        return cast_mode<Mode::kMinip>(dir, o, d, inv_d, spans, nspans, jitter, samples, column, stride);
       case Mode::kAverage:
-        return cast_mode<Mode::kAverage>(origin, dir, spans, nspans, jitter, samples, column, stride);
+        return cast_mode<Mode::kAverage>(dir, o, d, inv_d, spans, nspans, jitter, samples, column, stride);
       case Mode::kIso:
         break;
     }
-    return cast_mode<Mode::kIso>(origin, dir, spans, nspans, jitter, samples, column, stride);
+    return cast_mode<Mode::kIso>(dir, o, d, inv_d, spans, nspans, jitter, samples, column, stride);
   }
 
   // One mode's march, the mode fixed at compile time (no switch per sample).
   template <Mode M>
-  PixelOut cast_mode(const Vec3& origin, const Vec3& dir, const Span* spans, int nspans, double jitter,
-                     uint64_t& samples, const float* column, size_t stride) const {
-    const Vec3 o = im.to_index(origin);
-    const Vec3 d = im.dir_to_index(dir);
+  PixelOut cast_mode(const Vec3& dir, const Vec3& o, const Vec3& d, const Vec3& inv_d, const Span* spans, int nspans,
+                     double jitter, uint64_t& samples, const float* column, size_t stride) const {
     PixelOut out;
     double C[3] = {0, 0, 0}, A = 0;
     double best = M == Mode::kMip ? -kInf : kInf;
@@ -343,10 +346,9 @@ struct Caster {
     const bool leap = skip && !cell_dist.empty();
     const double inv_step = 1 / step;
     // For the leaps: the exit from a box is min over axes of (far face − o) / d.
-    const Vec3 inv_d{d.x != 0 ? 1 / d.x : kInf, d.y != 0 ? 1 / d.y : kInf, d.z != 0 ? 1 / d.z : kInf};
     const int pos[3] = {d.x >= 0 ? 1 : 0, d.y >= 0 ? 1 : 0, d.z >= 0 ? 1 : 0};
     double b0 = -kInf, b1 = kInf;
-    if (leap && (nothing || !clip_box(o, d, tight_lo, tight_hi, b0, b1))) nspans = 0;
+    if (leap && (nothing || !clip_box(o, inv_d, tight_lo, tight_hi, b0, b1))) nspans = 0;
     for (int s = 0; s < nspans && !hit; ++s) {
       // Samples outside the box of cells that may show something can be left out.
       const double t0 = std::max(spans[s].t0, b0), t1 = std::min(spans[s].t1, b1);
@@ -730,11 +732,11 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
         const size_t r = static_cast<size_t>(y - y0) * static_cast<size_t>(x1 - x0) + static_cast<size_t>(x - x0);
         const Ray& ray = rays[r];
         double t0, t1;
-        const Vec3 o = im.to_index(ray.origin), d = im.dir_to_index(ray.dir);
+        const Vec3 o = im.to_index(ray.origin), d = im.dir_to_index(ray.dir), inv_d = reciprocal(d);
         if (axis >= 0) {
           t0 = 0;
           t1 = (nb[axis] - 1) * step + 1e-9 * step;
-        } else if (!clip_box(o, d, Vec3{0, 0, 0}, box_hi, t0, t1) || t1 < 0) {
+        } else if (!clip_box(o, inv_d, Vec3{0, 0, 0}, box_hi, t0, t1) || t1 < 0) {
           t0 = 1, t1 = 0;
         }
         t0 = std::max(t0, 0.0);
@@ -758,7 +760,7 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
           caster.finish(q, C, 0);
           return q;
         }()
-                                         : caster.cast(ray.origin, ray.dir, spans.data(),
+                                         : caster.cast(ray.dir, o, d, inv_d, spans.data(),
                                                        static_cast<int>(spans.size()), jitter, samples,
                                                        axis >= 0 ? column_start(x, y) : nullptr, stride);
         const size_t pix = static_cast<size_t>(y) * static_cast<size_t>(res.width) + static_cast<size_t>(x);
