@@ -1,23 +1,25 @@
 // The volume of the region above an iso-value (inside an optional clipping
-// solid), by rays parallel to z: each ray's length inside the region is
-// exact for the trilinear field up to the root refinement, and the area
-// integral is globally adaptive Gauss–Kronrod (7–15, tensor product over x
-// and y; the rule's |K15 − G7| is its error estimate), splitting the cell
-// with the largest error, as QUADPACK's QAG does (Piessens et al. 1983) and
-// as `raycast mass` does along each axis.
+// solid), by rays parallel to z through raycast mass's adaptive quadrature
+// (mass_properties(MassSource), issue 27's generic entry point): each ray's
+// pieces inside the region are exact for the trilinear field up to the root
+// refinement, and their ends carry ids (iso surface, box, clip surface) so
+// that the quadrature places breakpoints where the footprint's edges are.
 //
 // The sampling error — how far the trilinear region may be from the object
 // that was scanned — is estimated by measuring the same region in the
 // volume averaged 2×2×2: |V(h) − V(2h)|, the first-order Richardson bound
 // (the reconstruction converges at least linearly in the voxel size).
 //
-// This uses the public Scene API only: the generic per-ray integration entry
-// point in raycast/mass.hpp (issue 27) did not exist when this was written.
+// Where raycast mass's quadrature runs over its ray budget, an own globally
+// adaptive Gauss–Kronrod (7–15, tensor product over x and y, |K15 − G7| the
+// error of a cell, the worst cell split first as QUADPACK's QAG does) with a
+// cap of rays gives the answer, with converged = false if the cap is hit.
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <queue>
@@ -63,8 +65,22 @@ struct Field {
 
   // The length of the ray (x, y, ·) ∥ z inside {f > iso} ∩ clip.
   double length_at(double x, double y) const {
+    std::vector<MassSegment> pieces;
+    pieces_at(x, y, pieces);
+    double total = 0;
+    for (const MassSegment& p : pieces) total += p.z_out - p.z_in;
+    return total;
+  }
+
+  // The same as pieces of the ray (world z; ids: 1 an iso crossing, 2 the
+  // box, 3 a clip surface), for raycast mass's quadrature.
+  void pieces_at(double x, double y, std::vector<MassSegment>& pieces) const {
     // Spans of the ray inside the box (and the clip), as world z.
-    std::vector<std::pair<double, double>> spans;
+    struct Span {
+      double a, b;
+      uint64_t ia, ib;
+    };
+    std::vector<Span> spans;
     const Vec3 origin{x, y, lo.z - 1};
     const Vec3 o = apply_affine(inv, origin);
     const Vec3 d{inv[0][2], inv[1][2], inv[2][2]};  // index change per mm of z
@@ -72,7 +88,7 @@ struct Field {
     const double hx[3] = {vol.nx - 1.0, vol.ny - 1.0, vol.nz - 1.0};
     for (int a = 0; a < 3; ++a) {
       if (std::abs(d[a]) < 1e-300) {
-        if (o[a] < 0 || o[a] > hx[a]) return 0;
+        if (o[a] < 0 || o[a] > hx[a]) return;
         continue;
       }
       double ta = (0 - o[a]) / d[a], tb = (hx[a] - o[a]) / d[a];
@@ -80,17 +96,18 @@ struct Field {
       t0 = std::max(t0, ta);
       t1 = std::min(t1, tb);
     }
-    if (!(t0 < t1)) return 0;
+    if (!(t0 < t1)) return;
     if (clip != nullptr) {
       for (const Segment& s : clip->segments(Ray{origin, {0, 0, 1}, t0, t1}))
-        spans.emplace_back(std::max(t0, s.in.t), std::min(t1, s.out.t));
+        spans.push_back({std::max(t0, s.in.t), std::min(t1, s.out.t), s.in.t > t0 ? 3u : 2u,
+                         s.out.t < t1 ? 3u : 2u});
     } else {
-      spans.emplace_back(t0, t1);
+      spans.push_back({t0, t1, 2, 2});
     }
     // March each span at half the smallest index step, refine sign changes.
     const double dlen = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
     const double h = 0.5 / dlen;
-    double total = 0;
+    const double z0 = origin.z;
     auto f = [&](double t) { return static_cast<double>(trilinear(vol, o + d * t)) - iso; };
     auto root = [&](double a, double b, double fa, double fb) {
       for (int it = 0; it < 40 && b - a > 1e-9 * h; ++it) {
@@ -107,29 +124,45 @@ struct Field {
       }
       return fa != fb ? a - fa * (b - a) / (fb - fa) : 0.5 * (a + b);
     };
-    for (const auto& [a0, b0] : spans) {
+    for (const Span& sp : spans) {
+      const double a0 = sp.a, b0 = sp.b;
       if (!(a0 < b0)) continue;
       double ta = a0, fa = f(ta);
-      double inside_from = fa > 0 ? ta : -1;
+      bool inside = fa > 0;
+      double inside_from = a0;
+      uint64_t from_id = sp.ia;
       const int n = std::max(1, static_cast<int>(std::ceil((b0 - a0) / h)));
       for (int s = 1; s <= n; ++s) {
         const double tb = s == n ? b0 : a0 + (b0 - a0) * s / n;
         const double fb = f(tb);
         if ((fa > 0) != (fb > 0)) {
           const double r = root(ta, tb, fa, fb);
-          if (fa > 0) {
-            total += r - inside_from;
-            inside_from = -1;
+          if (inside) {
+            MassSegment piece;
+            piece.z_in = z0 + inside_from;
+            piece.z_out = z0 + r;
+            piece.in_id = from_id;
+            piece.out_id = 1;
+            pieces.push_back(piece);
+            inside = false;
           } else {
+            inside = true;
             inside_from = r;
+            from_id = 1;
           }
         }
         ta = tb;
         fa = fb;
       }
-      if (inside_from >= 0) total += b0 - inside_from;
+      if (inside) {
+        MassSegment piece;
+        piece.z_in = z0 + inside_from;
+        piece.z_out = z0 + b0;
+        piece.in_id = from_id;
+        piece.out_id = sp.ib;
+        pieces.push_back(piece);
+      }
     }
-    return total;  // mm (t is world z)
   }
 };
 
@@ -283,25 +316,74 @@ Measurement measure(const Volume& vol, const MeasureOptions& opt) {
   if (!(opt.tolerance > 0)) throw Error("measure: the tolerance must be positive");
   const auto start = std::chrono::steady_clock::now();
   Measurement m;
-  auto body = [&] {
-    const Result fine = adaptive(make_field(vol, opt, vol), opt.tolerance, opt.cancel);
+  // raycast mass's adaptive quadrature (issue 27's generic entry point) over
+  // the rays' pieces inside the region, within a budget of rays: on fields
+  // whose footprint has many kinks (a thin shell: the trilinear surface
+  // bends at every voxel face) it can take very long; then the own
+  // quadrature below (the same globally adaptive Gauss–Kronrod, with a cap)
+  // answers, converged or not.
+  constexpr uint64_t kBudget = 1'000'000;
+  std::atomic<uint64_t> spent{0};
+  std::atomic<bool> stop{false};
+  auto weigh = [&](const Volume& v, uint64_t& rays) {
+    const Field field = make_field(v, opt, vol);
+    MassSource src;
+    src.lo = field.lo;
+    src.hi = field.hi;
+    if (!(src.hi.x > src.lo.x && src.hi.y > src.lo.y && src.hi.z > src.lo.z)) return Estimate{};
+    src.lo.z -= 1e-6 * (src.hi.z - src.lo.z);
+    src.hi.z += 1e-6 * (src.hi.z - src.lo.z);
+    src.feature_x = 4 * v.spacing(0);
+    src.feature_y = 4 * v.spacing(1);
+    spent = 0;
+    src.segments = [&](double x, double y, bool, std::vector<MassSegment>& out) {
+      if (spent.fetch_add(1, std::memory_order_relaxed) > kBudget ||
+          (opt.cancel != nullptr && opt.cancel->load(std::memory_order_relaxed)))
+        stop = true;
+      if (!stop.load(std::memory_order_relaxed)) field.pieces_at(x, y, out);
+      return 1;
+    };
+    MassOptions mo;
+    mo.tolerance = opt.tolerance;
+    mo.threads = opt.threads;
+    mo.cancel = &stop;
+    const MassProperties mp = mass_properties(src, mo);
+    rays += mp.rays;
+    return mp.volume;
+  };
+  try {
+    const Estimate fine = weigh(vol, m.rays);
     m.volume.value = fine.value;
     m.quadrature_error = fine.error;
-    m.converged = fine.converged;
-    m.rays = fine.rays;
+    m.converged = fine.error <= opt.tolerance * std::abs(fine.value) || fine.value == 0;
     if (vol.nx >= 4 && vol.ny >= 4 && vol.nz >= 4) {
       const Volume coarse = halve(vol);
-      // The coarse volume's own box is a little smaller; integrate over the fine one.
-      const Result c = adaptive(make_field(coarse, opt, vol), opt.tolerance, opt.cancel);
-      m.sampling_error = std::abs(fine.value - c.value);
-      m.rays += c.rays;
+      m.sampling_error = std::abs(fine.value - weigh(coarse, m.rays).value);
     }
-  };
-  if (opt.threads > 0) {
-    tbb::task_arena arena(opt.threads);
-    arena.execute(body);
-  } else {
-    body();
+  } catch (const Error&) {
+    if (!stop || (opt.cancel != nullptr && opt.cancel->load())) throw;
+    // Over budget: the own quadrature, capped.
+    m = Measurement{};
+    stop = false;
+    auto body = [&] {
+      const Result fine = adaptive(make_field(vol, opt, vol), opt.tolerance, opt.cancel);
+      m.volume.value = fine.value;
+      m.quadrature_error = fine.error;
+      m.converged = fine.converged;
+      m.rays = fine.rays;
+      if (vol.nx >= 4 && vol.ny >= 4 && vol.nz >= 4) {
+        const Volume coarse = halve(vol);
+        const Result c = adaptive(make_field(coarse, opt, vol), opt.tolerance, opt.cancel);
+        m.sampling_error = std::abs(fine.value - c.value);
+        m.rays += c.rays;
+      }
+    };
+    if (opt.threads > 0) {
+      tbb::task_arena arena(opt.threads);
+      arena.execute(body);
+    } else {
+      body();
+    }
   }
   m.volume.error = m.quadrature_error + m.sampling_error;
   m.tolerance = opt.tolerance;

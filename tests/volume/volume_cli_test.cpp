@@ -60,7 +60,10 @@ TEST(VolumeCli, AxisViewSliceAndSaveRoundTrip) {
 }
 
 TEST(VolumeCli, MeasureReportsConvergence) {
-  const auto r = shell(kBinary + " volume --phantom 48 --measure --iso 500 --density 1.9 --json --tolerance 1e-2");
+  // Inside a box around a lesion of the phantom (ellipsoid 7, at (0, -10, 25) mm).
+  std::ofstream(dir() + "/box.csg") << "translate([0, -10, 25]) cube([14, 14, 14], center = true);";
+  const auto r = shell(kBinary + " volume --phantom 64 --measure --iso 60 --density 1.9 --json --tolerance 1e-2 --clip " +
+                       dir() + "/box.csg");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["converged"].is_boolean());
