@@ -99,6 +99,10 @@ endforeach()
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPERTIES COMPILE_OPTIONS
                             "${RAYCAST_GDAL_INCLUDES}")
 
+# Volume rendering (src/volume): zlib for .nii.gz and gzip NRRD / compressed
+# MetaImage voxels; nlohmann_json (header-only) for transfer function files.
+target_link_libraries(raycast_volume PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
+
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
