@@ -52,10 +52,10 @@ if(RAYCAST_LAYER_CHECK)
 else()
   add_custom_target(raycast_layer_check)
 endif()
-file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/layers.txt RAYCAST_LAYER_LINES REGEX "^[a-z_]+:")
+file(STRINGS ${PROJECT_SOURCE_DIR}/cmake/layers.txt RAYCAST_LAYER_LINES REGEX "^[a-z0-9_]+:")
 set(RAYCAST_MODULE_OBJECTS)
 foreach(line IN LISTS RAYCAST_LAYER_LINES)
-  string(REGEX MATCH "^([a-z_]+):(.*)$" _ "${line}")
+  string(REGEX MATCH "^([a-z0-9_]+):(.*)$" _ "${line}")
   set(module ${CMAKE_MATCH_1})
   string(REGEX REPLACE "#.*$" "" uses "${CMAKE_MATCH_2}")
   separate_arguments(uses)
@@ -142,6 +142,65 @@ if(RAYCAST_BUILD_BENCH)
       endforeach()
     endif()
   endif()
+endif()
+
+# The Python module (issue 25): pybind11 from Debian's pybind11-dev, for the
+# interpreter named by Python3_EXECUTABLE (scripts/build.sh: /usr/bin/python3,
+# which has Debian's numpy). Built into build/python/raycast (import it with
+# PYTHONPATH=build/python), installed into PREFIX/lib/python3/dist-packages,
+# tested with pytest through CTest. Skipped when pybind11 is not installed.
+option(RAYCAST_PYTHON "Build the Python module" ON)
+if(RAYCAST_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(RAYCAST_PYTHON AND pybind11_FOUND AND Python3_Development.Module_FOUND)
+  set(RAYCAST_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/raycast)
+  pybind11_add_module(raycast_python MODULE python/src/module.cpp)
+  set_target_properties(raycast_python PROPERTIES OUTPUT_NAME _raycast LIBRARY_OUTPUT_DIRECTORY ${RAYCAST_PYTHON_DIR})
+  target_include_directories(raycast_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(raycast_python PRIVATE raycast raycast_options)
+  file(GLOB RAYCAST_PYTHON_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/raycast/*.py)
+  foreach(f IN LISTS RAYCAST_PYTHON_FILES)
+    get_filename_component(n ${f} NAME)
+    configure_file(${f} ${RAYCAST_PYTHON_DIR}/${n} COPYONLY)
+  endforeach()
+  # The C++ side of bench/python/bench_python.py (the module's overhead).
+  add_executable(raycast_batch_cast bench/python/batch_cast.cpp)
+  target_link_libraries(raycast_batch_cast PRIVATE raycast raycast_options fmt::fmt)
+  install(TARGETS raycast_python LIBRARY DESTINATION lib/python3/dist-packages/raycast)
+  install(FILES ${RAYCAST_PYTHON_FILES} DESTINATION lib/python3/dist-packages/raycast)
+  if(RAYCAST_BUILD_TESTS)
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest, numpy" RESULT_VARIABLE RAYCAST_NO_PYTEST
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(RAYCAST_NO_PYTEST EQUAL 0)
+      add_executable(raycast_segments_dump python/tests/segments_dump.cpp)
+      target_link_libraries(raycast_segments_dump PRIVATE raycast raycast_options fmt::fmt)
+      add_dependencies(raycast_python raycast_segments_dump raycast_cli)
+      # A sanitizer build's module needs the sanitizer runtime preloaded into
+      # the (uninstrumented) interpreter; Python's own allocations are not leaks.
+      set(RAYCAST_PYTEST_ENV PYTHONPATH=${PROJECT_BINARY_DIR}/python RAYCAST_BINARY=$<TARGET_FILE:raycast_cli>
+                             RAYCAST_SEGMENTS_DUMP=$<TARGET_FILE:raycast_segments_dump>
+                             RAYCAST_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+      if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib
+                        OUTPUT_STRIP_TRAILING_WHITESPACE)
+        execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libubsan.so OUTPUT_VARIABLE ubsan_lib
+                        OUTPUT_STRIP_TRAILING_WHITESPACE)
+        list(APPEND RAYCAST_PYTEST_ENV "LD_PRELOAD=${asan_lib} ${ubsan_lib}" ASAN_OPTIONS=detect_leaks=0)
+      endif()
+      # -p no:cacheprovider: no .pytest_cache in the source tree. Exit code 5
+      # (no tests collected, e.g. every test skipped) is a skip, not a failure.
+      add_test(NAME python.pytest
+               COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+      set_tests_properties(python.pytest PROPERTIES ENVIRONMENT "${RAYCAST_PYTEST_ENV}" SKIP_RETURN_CODE 5
+                                                    TIMEOUT 300)
+    else()
+      message(STATUS "raycast: pytest or numpy missing for ${Python3_EXECUTABLE}; no Python tests")
+    endif()
+  endif()
+else()
+  message(STATUS "raycast: pybind11 or Python's headers not found; no Python module")
 endif()
 
 # Installation: headers, the library and an exported raycast::raycast target

@@ -8,6 +8,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nlohmann-json3-dev libpng-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3
+          pybind11-dev python3-dev python3-numpy python3-pytest
           libsdl2-dev xvfb xauth x11-apps xdotool
           openscad)
 missing=()
@@ -23,7 +24,8 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Debian's interpreter (it has python3-numpy): python3 first on PATH may be another.
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 cmake --build build -j "$jobs"
 
 if [ "${1:-}" = "--test" ]; then
