@@ -79,14 +79,24 @@ def main():
         for name, path in scenes:
             scene = raycast.Scene.load(str(path))
             rays, lo, hi = rays_for(scene, args.rays, rng)
-            t_hit, hits = best(lambda: scene.first_hit(rays), args.repeat)
-            t_seg, _ = best(lambda: scene.segments(rays), args.repeat)
-            pts = lo + (hi - lo) * rng.random((args.rays, 3))
-            t_con, _ = best(lambda: scene.contains(pts), args.repeat)
             raw = tmp / "rays.f64"
             np.ascontiguousarray(rays, dtype="<f8").tofile(raw)
-            cpp = json.loads(subprocess.run([args.batch_cast, str(path), str(raw), str(args.repeat)], check=True,
-                                            capture_output=True, text=True).stdout)
+            # Python and C++ alternate, run by run, so that the load of the
+            # (shared) machine falls on both alike; the best of each counts.
+            t_hit = t_seg = c_hit = c_seg = 1e300
+            for _ in range(args.repeat):
+                t0 = time.perf_counter()
+                hits = scene.first_hit(rays)
+                t_hit = min(t_hit, time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                scene.segments(rays)
+                t_seg = min(t_seg, time.perf_counter() - t0)
+                cpp = json.loads(subprocess.run([args.batch_cast, str(path), str(raw), "1"], check=True,
+                                                capture_output=True, text=True).stdout)
+                c_hit, c_seg = min(c_hit, cpp["first_hits_s"]), min(c_seg, cpp["segments_s"])
+            cpp["first_hits_s"], cpp["segments_s"] = c_hit, c_seg
+            pts = lo + (hi - lo) * rng.random((args.rays, 3))
+            t_con, _ = best(lambda: scene.contains(pts), args.repeat)
             hit = hits["primitive"] >= 0
             assert cpp["hits"] == int(hit.sum()), (cpp["hits"], int(hit.sum()))
             assert abs(cpp["t_sum"] - float(hits["t"][hit].sum())) <= 1e-9 * abs(cpp["t_sum"])
@@ -96,7 +106,7 @@ def main():
                   f"Mrays/s   Python overhead {100 * (t_hit / cpp['first_hits_s'] - 1):+.1f} %")
             print(f"  segments   Python {n / t_seg / 1e6:7.2f} Mrays/s   C++ {n / cpp['segments_s'] / 1e6:7.2f} "
                   f"Mrays/s   Python overhead {100 * (t_seg / cpp['segments_s'] - 1):+.1f} %")
-            print(f"  contains   {n / t_con / 1e6:7.2f} Mpoints/s (6 rays per point)")
+            print(f"  contains   {n / t_con / 1e6:7.2f} Mpoints/s (4 rays per point)")
             sys.stdout.flush()
 
 

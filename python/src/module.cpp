@@ -81,6 +81,14 @@ Array as_matrix(const py::handle& obj, const char* name, py::ssize_t cols, const
   return a;
 }
 
+// body(i) for i in [0, n) on the library's pool (the GIL released by the caller).
+template <class Body>
+void parallel_rows(size_t n, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) body(i);
+  });
+}
+
 std::vector<Ray> as_rays(const py::handle& obj) {
   const Array a = as_matrix(obj, "rays", 6, "(origin x, y, z, direction dx, dy, dz)");
   const double* p = a.data();
@@ -122,7 +130,7 @@ py::dict first_hit(const Scene& scene, const py::handle& rays_obj) {
     py::gil_scoped_release release;
     scene.first_hits(rays, hits);
     const Scene::Impl& impl = scene.impl();
-    for (size_t i = 0; i < n; ++i) {
+    parallel_rows(n, [&](size_t i) {
       const Hit& h = hits[i];
       const SurfacePoint& s = h.surface;
       if (!h.hit || s.primitive < 0) {
@@ -130,7 +138,7 @@ py::dict first_hit(const Scene& scene, const py::handle& rays_obj) {
         for (int k = 0; k < 3; ++k) pp[3 * i + k] = pn[3 * i + k] = kNaN;
         puv[2 * i] = puv[2 * i + 1] = kNaN;
         pprim[i] = pface[i] = preg[i] = pmat[i] = -1;
-        continue;
+        return;
       }
       pt[i] = s.t;
       pp[3 * i] = s.point.x, pp[3 * i + 1] = s.point.y, pp[3 * i + 2] = s.point.z;
@@ -145,7 +153,7 @@ py::dict first_hit(const Scene& scene, const py::handle& rays_obj) {
                                 prim.xf.local_from_world.point(s.point));
       puv[2 * i] = u.u;
       puv[2 * i + 1] = u.v;
-    }
+    });
   }
   py::dict out;
   out["t"] = t;
@@ -186,7 +194,7 @@ py::dict segments(const Scene& scene, const py::handle& rays_obj) {
     py::gil_scoped_release release;
     for (size_t i = 0; i < offs.size(); ++i) po[i] = static_cast<int64_t>(offs[i]);
     const Scene::Impl& impl = scene.impl();
-    for (size_t i = 0; i < m; ++i) {
+    parallel_rows(m, [&](size_t i) {
       const Segment& s = segs[i];
       pti[i] = s.in.t;
       pto[i] = s.out.t;
@@ -197,7 +205,7 @@ py::dict segments(const Scene& scene, const py::handle& rays_obj) {
       const int p = s.in.primitive >= 0 ? s.in.primitive : s.out.primitive;
       preg[i] = p >= 0 ? impl.primitive_info[static_cast<size_t>(p)].region : -1;
       pmat[i] = s.material;
-    }
+    });
   }
   py::dict out;
   out["offsets"] = offsets;
