@@ -608,6 +608,23 @@ PYBIND11_MODULE(_raycast, m) {
             return d;
           },
           py::arg("index"))
+      .def(
+          "mesh_polygons",
+          [](const Scene& s, int i) {
+            if (i < 0 || i >= s.primitive_count()) throw py::index_error("primitive index out of range");
+            const CsgTree& tree = s.impl().tree;
+            const Primitive& p = tree.primitives[static_cast<size_t>(i)];
+            if (p.type != PrimitiveType::kMesh)
+              throw py::value_error("mesh_polygons: primitive " + std::to_string(i) + " is not a mesh");
+            const Mesh& m = tree.meshes[p.mesh];
+            auto out = vector_array<uint32_t>(m.triangles().size());
+            uint32_t* po = out.mutable_data();
+            for (size_t t = 0; t < m.triangles().size(); ++t) po[t] = m.face_of(static_cast<uint32_t>(t));
+            return out;
+          },
+          py::arg("primitive"),
+          "For a mesh primitive: the input polygon (face) of each of its triangles, indexed by the `face` "
+          "numbers the queries give")
       .def_property_readonly("material_names",
                              [](const Scene& s) {
                                std::vector<std::string> names;
