@@ -156,10 +156,14 @@ if(RAYCAST_PYTHON)
 endif()
 if(RAYCAST_PYTHON AND pybind11_FOUND AND Python3_Development.Module_FOUND)
   set(RAYCAST_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/raycast)
-  pybind11_add_module(raycast_python MODULE python/src/module.cpp)
+  pybind11_add_module(raycast_python MODULE NO_EXTRAS python/src/module.cpp)
   set_target_properties(raycast_python PROPERTIES OUTPUT_NAME _raycast LIBRARY_OUTPUT_DIRECTORY ${RAYCAST_PYTHON_DIR})
   target_include_directories(raycast_python PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(raycast_python PRIVATE raycast raycast_options)
+  # The library's symbols bound inside the module and not exported: direct
+  # calls instead of PLT stubs on the per-ray path (the executables get that
+  # from the linker anyway).
+  target_link_options(raycast_python PRIVATE -Wl,--exclude-libs,ALL -Wl,-Bsymbolic)
   file(GLOB RAYCAST_PYTHON_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/raycast/*.py)
   foreach(f IN LISTS RAYCAST_PYTHON_FILES)
     get_filename_component(n ${f} NAME)

@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <atomic>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -45,6 +46,14 @@ std::string shape_text(const py::array& a) {
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
+// body(i) for i in [0, n) on the library's pool (the GIL released by the caller).
+template <class Body>
+void parallel_rows(size_t n, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) body(i);
+  });
+}
+
 // Any array-like of real numbers as a C-contiguous float64 (rows, cols)
 // array: other float and integer dtypes and strided arrays are converted;
 // non-numeric dtypes, other shapes and non-finite values are refused with
@@ -72,6 +81,17 @@ Array as_matrix(const py::handle& obj, const char* name, py::ssize_t cols, const
   if (!a) throw py::error_already_set();
   const double* p = a.data();
   const auto n = static_cast<size_t>(a.shape(0)) * static_cast<size_t>(cols);
+  // Any non-finite value, found in parallel; then the first one, in order.
+  std::atomic<bool> bad{false};
+  {
+    py::gil_scoped_release release;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+      bool any = false;
+      for (size_t i = r.begin(); i < r.end(); ++i) any |= !std::isfinite(p[i]);
+      if (any) bad = true;
+    });
+  }
+  if (!bad) return a;
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(p[i]))
       throw py::value_error(std::string(name) + ": row " + std::to_string(i / static_cast<size_t>(cols)) +
@@ -81,24 +101,31 @@ Array as_matrix(const py::handle& obj, const char* name, py::ssize_t cols, const
   return a;
 }
 
-// body(i) for i in [0, n) on the library's pool (the GIL released by the caller).
-template <class Body>
-void parallel_rows(size_t n, const Body& body) {
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) body(i);
-  });
-}
-
-std::vector<Ray> as_rays(const py::handle& obj) {
+// The rays of an (N, 6) array in a buffer of the calling thread, reused
+// from call to call (no fresh pages to fault in for every batch), filled in
+// parallel with the GIL released. Bad rows are reported by index.
+const std::vector<Ray>& as_rays(const py::handle& obj) {
   const Array a = as_matrix(obj, "rays", 6, "(origin x, y, z, direction dx, dy, dz)");
   const double* p = a.data();
-  std::vector<Ray> rays(static_cast<size_t>(a.shape(0)));
-  for (size_t i = 0; i < rays.size(); ++i, p += 6) {
-    rays[i].origin = {p[0], p[1], p[2]};
-    rays[i].dir = {p[3], p[4], p[5]};
-    if (p[3] == 0 && p[4] == 0 && p[5] == 0)
-      throw py::value_error("rays: row " + std::to_string(i) + " has a zero direction");
+  // A reference taken here: inside the parallel loop the name of a
+  // thread_local would mean each worker's own.
+  thread_local std::vector<Ray> buffer;
+  std::vector<Ray>& rays = buffer;
+  rays.resize(static_cast<size_t>(a.shape(0)));
+  std::atomic<size_t> zero{rays.size()};
+  {
+    py::gil_scoped_release release;
+    parallel_rows(rays.size(), [&](size_t i) {
+      const double* q = p + 6 * i;
+      rays[i] = Ray{{q[0], q[1], q[2]}, {q[3], q[4], q[5]}};
+      if (q[3] == 0 && q[4] == 0 && q[5] == 0) {
+        size_t seen = zero.load();
+        while (i < seen && !zero.compare_exchange_weak(seen, i)) {
+        }
+      }
+    });
   }
+  if (zero.load() < rays.size()) throw py::value_error("rays: row " + std::to_string(zero.load()) + " has a zero direction");
   return rays;
 }
 
@@ -110,10 +137,12 @@ py::array_t<double> matrix_array(size_t n, size_t cols) {
   return py::array_t<double>({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(cols)});
 }
 
-py::dict first_hit(const Scene& scene, const py::handle& rays_obj) {
-  const std::vector<Ray> rays = as_rays(rays_obj);
+py::dict first_hit(const Scene& scene, const py::handle& rays_obj, bool want_uv) {
+  const std::vector<Ray>& rays = as_rays(rays_obj);
   const size_t n = rays.size();
-  std::vector<Hit> hits(n);
+  thread_local std::vector<Hit> hit_buffer;  // reused from call to call, like the rays
+  std::vector<Hit>& hits = hit_buffer;         // (a reference: see as_rays)
+  hits.resize(n);
   auto t = vector_array<double>(n);
   auto point = matrix_array(n, 3), normal = matrix_array(n, 3), uv = matrix_array(n, 2);
   auto primitive = vector_array<int32_t>(n), face = vector_array<int32_t>(n), region = vector_array<int32_t>(n),
@@ -148,6 +177,10 @@ py::dict first_hit(const Scene& scene, const py::handle& rays_obj) {
       const auto prim_index = static_cast<size_t>(s.primitive);
       preg[i] = impl.primitive_info[prim_index].region;
       pmat[i] = h.material;
+      if (!want_uv) {
+        puv[2 * i] = puv[2 * i + 1] = kNaN;
+        return;
+      }
       const Primitive& prim = impl.tree.primitives[prim_index];
       const Uv u = primitive_uv(prim, impl.tree.shapes(), static_cast<uint32_t>(s.face),
                                 prim.xf.local_from_world.point(s.point));
@@ -168,7 +201,7 @@ py::dict first_hit(const Scene& scene, const py::handle& rays_obj) {
 }
 
 py::dict segments(const Scene& scene, const py::handle& rays_obj) {
-  const std::vector<Ray> rays = as_rays(rays_obj);
+  const std::vector<Ray>& rays = as_rays(rays_obj);
   std::vector<Segment> segs;
   std::vector<size_t> offs;
   {
@@ -221,7 +254,7 @@ py::dict segments(const Scene& scene, const py::handle& rays_obj) {
 }
 
 py::array_t<int32_t> count_crossings(const Scene& scene, const py::handle& rays_obj) {
-  const std::vector<Ray> rays = as_rays(rays_obj);
+  const std::vector<Ray>& rays = as_rays(rays_obj);
   auto counts = vector_array<int32_t>(rays.size());
   int32_t* pc = counts.mutable_data();
   py::gil_scoped_release release;
@@ -555,8 +588,9 @@ PYBIND11_MODULE(_raycast, m) {
           },
           py::arg("text"), py::arg("name") = "<string>", py::arg("facets") = "auto",
           "Loads a scene from scene-language text")
-      .def("first_hit", &first_hit, py::arg("rays"),
-           "rays (N, 6) -> dict t, point, normal, primitive, face, region, material, uv (misses: t = inf, -1)")
+      .def("first_hit", &first_hit, py::arg("rays"), py::arg("uv") = true,
+           "rays (N, 6) -> dict t, point, normal, primitive, face, region, material, uv (misses: t = inf, -1); "
+           "uv=False leaves the texture coordinates NaN (faster)")
       .def("segments", &segments, py::arg("rays"),
            "rays (N, 6) -> CSR dict offsets (N+1), t_in, t_out, in_primitive, in_face, out_primitive, out_face, "
            "region, material")
@@ -616,10 +650,10 @@ PYBIND11_MODULE(_raycast, m) {
             const Primitive& p = tree.primitives[static_cast<size_t>(i)];
             if (p.type != PrimitiveType::kMesh)
               throw py::value_error("mesh_polygons: primitive " + std::to_string(i) + " is not a mesh");
-            const Mesh& m = tree.meshes[p.mesh];
-            auto out = vector_array<uint32_t>(m.triangles().size());
+            const Mesh& mesh = tree.meshes[p.mesh];
+            auto out = vector_array<uint32_t>(mesh.triangles().size());
             uint32_t* po = out.mutable_data();
-            for (size_t t = 0; t < m.triangles().size(); ++t) po[t] = m.face_of(static_cast<uint32_t>(t));
+            for (size_t t = 0; t < mesh.triangles().size(); ++t) po[t] = mesh.face_of(static_cast<uint32_t>(t));
             return out;
           },
           py::arg("primitive"),
