@@ -27,6 +27,9 @@ set(FUZZ_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-
                -ffp-contract=off)
 
 file(GLOB_RECURSE RAYCAST_SOURCES CONFIGURE_DEPENDS ${RAYCAST_ROOT}/src/*.cpp)
+# The modules no target here fuzzes, with libraries of their own (GDAL for
+# terrain), are left out.
+list(FILTER RAYCAST_SOURCES EXCLUDE REGEX "/src/(terrain|volume|geom2d)/")
 add_library(raycast_fuzzlib STATIC ${RAYCAST_SOURCES})
 target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYCAST_ROOT}/src ${RAYCAST_ROOT}/tests)
 # fuzzer-no-link: coverage instrumentation for the library without a main().
