@@ -126,11 +126,13 @@ struct MadePrimitive {
 template <class F>
 decltype(auto) dispatch_kind(PrimitiveType type, F&& f) {
   switch (type) {
+// NOLINTBEGIN(bugprone-macro-parentheses): K names a type, which takes no parentheses
 #define RAYCAST_KIND_CASE(e, K, m) \
   case PrimitiveType::e:           \
     return f(K{});
     RAYCAST_PRIMITIVE_KINDS(RAYCAST_KIND_CASE)
 #undef RAYCAST_KIND_CASE
+    // NOLINTEND(bugprone-macro-parentheses)
   }
   return f(SphereShape{});  // not reached: every enumerator has a case
 }
@@ -138,6 +140,7 @@ decltype(auto) dispatch_kind(PrimitiveType type, F&& f) {
 /// Calls f(Kind{}) for every kind, in the list's order.
 template <class F>
 void for_each_kind(F&& f) {
+// NOLINTNEXTLINE(bugprone-macro-parentheses): K names a type
 #define RAYCAST_KIND_VISIT(e, K, m) f(K{});
   RAYCAST_PRIMITIVE_KINDS(RAYCAST_KIND_VISIT)
 #undef RAYCAST_KIND_VISIT

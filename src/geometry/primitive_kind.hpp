@@ -37,6 +37,7 @@
 
 #include "geometry/mesh.hpp"
 #include "geometry/openscad_facets.hpp"
+#include "geometry/primitives/revolve_profile.hpp"
 #include "math/box.hpp"
 #include "math/transform.hpp"
 #include "math/vec.hpp"
@@ -45,7 +46,6 @@
 namespace raycast {
 
 struct Primitive;
-struct RevolveProfile;
 
 /// Surface texture coordinates.
 struct Uv {
