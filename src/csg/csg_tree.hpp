@@ -36,6 +36,7 @@ struct CsgTree {
   std::vector<Primitive> primitives;
   std::vector<Mesh> meshes;
   std::vector<RevolveProfile> profiles;  // kRevolve primitives' profiles (Primitive::mesh indexes them)
+  std::vector<field::Tape> fields;       // kImplicit primitives' tapes (Primitive::mesh indexes them)
   // Every union's binary hierarchy, one after another; leaves list CSG node
   // indices in bvh_items (a leaf's `first` indexes bvh_items).
   std::vector<BvhNode> bvh;
@@ -86,8 +87,8 @@ struct CsgTree {
   uint32_t world_surface = kNoSurface;
   uint32_t depth = 0;  // longest root-to-leaf path, in nodes
 
-  /// The meshes and profiles that the primitives refer to.
-  PrimitiveShapes shapes() const { return {meshes, profiles}; }
+  /// The meshes, profiles and field tapes that the primitives refer to.
+  PrimitiveShapes shapes() const { return {meshes, profiles, fields}; }
 };
 
 /// A kRevolve primitive of the profile, which is moved into tree.profiles:

@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -28,6 +29,7 @@
 #include "geometry/primitives/block.hpp"
 #include "geometry/primitives/cylinder.hpp"
 #include "geometry/primitives/halfspace.hpp"
+#include "geometry/primitives/implicit.hpp"
 #include "geometry/primitives/mesh_solid.hpp"
 #include "geometry/primitives/quadric.hpp"
 #include "geometry/primitives/revolve.hpp"
@@ -47,7 +49,8 @@ namespace raycast {
   X(kHalfspace, HalfspaceShape, halfspace) \
   X(kQuadric, QuadricShape, quadric)       \
   X(kMesh, MeshShape, mesh)                \
-  X(kRevolve, RevolveShape, revolve)
+  X(kRevolve, RevolveShape, revolve)      \
+  X(kImplicit, ImplicitShape, implicit)
 
 enum class PrimitiveType : uint8_t {
 #define RAYCAST_KIND_ENUMERATOR(e, K, m) e,
@@ -105,6 +108,7 @@ struct MadePrimitive {
   Primitive prim;                        // kPrimitive: its type, params and local_box
   Mat4 local_offset = Mat4::identity();  // kPrimitive: before the node's transform (a centred cylinder)
   MeshData facets;                       // kFacets
+  std::optional<field::Tape> field;      // kPrimitive of kImplicit: its tape, for the tree's fields
 
   static MadePrimitive nothing() { return {}; }
   static MadePrimitive primitive(const Primitive& p, const Mat4& offset = Mat4::identity()) {

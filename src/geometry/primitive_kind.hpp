@@ -35,6 +35,7 @@
 #include <string_view>
 #include <vector>
 
+#include "geometry/field/tape.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/openscad_facets.hpp"
 #include "math/box.hpp"
@@ -53,17 +54,21 @@ struct Uv {
 };
 
 /// The shared shape data that primitives refer to by index (Primitive::mesh):
-/// the meshes of kMesh and the profiles of kRevolve. Two spans, cheap to pass
+/// the meshes of kMesh, the profiles of kRevolve and the field tapes of kImplicit. Two spans, cheap to pass
 /// by value; a CsgTree gives its own with CsgTree::shapes() (pass that, never
 /// the tree's meshes alone: a revolve would find no profile and be empty).
 struct PrimitiveShapes {
   std::span<const Mesh> meshes;
   std::span<const RevolveProfile> profiles;
+  std::span<const field::Tape> fields;
 
   PrimitiveShapes() = default;
   explicit PrimitiveShapes(const std::vector<Mesh>& m) : meshes(m) {}
   PrimitiveShapes(const std::vector<Mesh>& m, const std::vector<RevolveProfile>& p)
       : meshes(m), profiles(p) {}
+  PrimitiveShapes(const std::vector<Mesh>& m, const std::vector<RevolveProfile>& p,
+                  const std::vector<field::Tape>& f)
+      : meshes(m), profiles(p), fields(f) {}
 };
 
 /// The world direction of the infinitesimal move that decides rays lying in
@@ -95,6 +100,12 @@ class PrimitiveArgs {
   virtual std::optional<std::vector<double>> numbers(std::string_view name, size_t count) const = 0;
   /// Two corner points [[x, y, z], [x, y, z]]; nullopt when not given.
   virtual std::optional<std::pair<Vec3, Vec3>> corners(std::string_view name) const = 0;
+  /// A string; nullopt when not given; an error when it is not a string.
+  virtual std::optional<std::string> string(std::string_view name) const = 0;
+  /// Throws raycast::Error at byte `offset` of the string argument `name`
+  /// (its line and column in the scene file): "<node>(): '<name>': <message>".
+  [[noreturn]] virtual void fail_in_string(std::string_view name, size_t offset,
+                                           std::string_view message) const = 0;
   /// Throws raycast::Error at the argument `name` when it was given, else at
   /// the node: "<node>(): <message>".
   [[noreturn]] virtual void fail(std::string_view name, std::string_view message) const = 0;

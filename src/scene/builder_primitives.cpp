@@ -91,6 +91,10 @@ std::optional<Primitive> SceneBuilder::primitive(const scad::Node& n) {
         return faceted_mesh(std::move(made->facets));
       case MadePrimitive::What::kPrimitive:
         local_offset_ = made->local_offset;
+        if (made->field) {  // an implicit solid's tape goes to the tree's fields
+          made->prim.mesh = static_cast<uint32_t>(out_.tree.fields.size());
+          out_.tree.fields.push_back(std::move(*made->field));
+        }
         return made->prim;
     }
   }

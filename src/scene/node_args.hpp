@@ -197,6 +197,29 @@ class KindArgs final : public PrimitiveArgs {
     return std::pair{Args::vec3_of(args_, v->items[0], name, false),
                      Args::vec3_of(args_, v->items[1], name, false)};
   }
+  std::optional<std::string> string(std::string_view name) const override {
+    if (!args_.has(name)) return std::nullopt;
+    return args_.string(name, "");
+  }
+  [[noreturn]] void fail_in_string(std::string_view name, size_t offset,
+                                   std::string_view message) const override {
+    const Value* v = args_.get(name);
+    if (!v) fail(name, message);
+    // The string's opening quote, then its characters one a column (a
+    // newline in it starts the next line). Exact for strings without
+    // escape sequences, which the expression language has no use for.
+    scad::SourceLoc loc = v->loc;
+    ++loc.column;
+    for (size_t i = 0; i < offset && i < v->string.size(); ++i) {
+      if (v->string[i] == '\n') {
+        ++loc.line;
+        loc.column = 1;
+      } else {
+        ++loc.column;
+      }
+    }
+    throw Error(loc, fmt::format("{}(): '{}': {}", args_.node().name, name, message));
+  }
   [[noreturn]] void fail(std::string_view name, std::string_view message) const override {
     const Value* v = args_.get(name);
     throw Error(v ? v->loc : args_.node().loc, fmt::format("{}(): {}", args_.node().name, message));
