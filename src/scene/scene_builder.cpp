@@ -188,6 +188,10 @@ void SceneBuilder::visit(const Pending& p) {
     emit_primitive(p, n, state, openscad_mesh(p.ast_node), name);
     return;
   }
+  if (is_field_node(name)) {  // builder_fields.cpp
+    emit_primitive(p, n, state, field_primitive(p.ast_node), name);
+    return;
+  }
   if (!is_primitive_name(name)) throw Error(n.loc, fmt::format("unknown node '{}'", name));
   if (!n.children.empty()) throw Error(n.loc, fmt::format("{}() is a primitive and takes no children", name));
   emit_primitive(p, n, state, primitive(n), name);

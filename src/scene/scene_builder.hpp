@@ -30,6 +30,7 @@
 #include <unordered_map>
 
 #include "csg/tight_bounds.hpp"
+#include "geometry/field/distance.hpp"
 #include "geometry/openscad_facets.hpp"
 #include "geometry/polygon.hpp"
 #include "geometry/primitives/revolve_profile.hpp"
@@ -263,6 +264,16 @@ class SceneBuilder {
   static bool check_size(double x, const Args& args, std::string_view name);
 
   std::optional<Primitive> primitive(const scad::Node& n);
+
+  // ---- Field nodes (builder_fields.cpp): a subtree compiled to one implicit primitive ----
+
+  static bool is_field_node(std::string_view name);
+  struct FieldPart {
+    field::Reg reg;  // the field's register
+    Box box;         // where it can be negative, in the field's frame
+  };
+  std::optional<Primitive> field_primitive(int ast_node);
+  FieldPart compile_field(int ast_node, field::Emitter& e, const field::Point& p, int parent, int depth);
 
   std::optional<Primitive> polyhedron(const Args& args);
 

@@ -65,7 +65,38 @@ Reg Tape::power_int(Reg a, int n) {
   return push(in);
 }
 
+namespace {
+bool is_binary(Op op) {
+  return op == Op::kAdd || op == Op::kSub || op == Op::kMul || op == Op::kDiv || op == Op::kPow || op == Op::kMin ||
+         op == Op::kMax || op == Op::kAtan2;
+}
+bool is_unary(Op op) { return op >= Op::kNeg && !is_binary(op); }
+}  // namespace
+
 void Tape::finish(Reg r) {
+  // Only what the result uses stays (folded constants' operands go), in
+  // the same order, so every operand still comes before its use.
+  std::vector<uint8_t> live(code_.size(), 0);
+  live[0] = live[1] = live[2] = 1;
+  live[r] = 1;
+  for (size_t i = r + 1; i-- > 3;) {
+    if (!live[i]) continue;
+    const Instr& in = code_[i];
+    if (is_unary(in.op) || is_binary(in.op)) live[in.a] = 1;
+    if (is_binary(in.op)) live[in.b] = 1;
+  }
+  std::vector<Reg> index(code_.size(), 0);
+  std::vector<Instr> kept;
+  for (size_t i = 0; i <= r; ++i) {
+    if (!live[i]) continue;
+    Instr in = code_[i];
+    in.a = index[in.a];
+    in.b = index[in.b];
+    index[i] = static_cast<Reg>(kept.size());
+    kept.push_back(in);
+  }
+  code_ = std::move(kept);
+  r = index[r];
   // The value must be the last register; an input or an earlier one is
   // copied (x + 0 would round differently only for -0).
   if (r != code_.size() - 1 || r < 3) {

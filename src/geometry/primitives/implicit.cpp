@@ -53,7 +53,7 @@ namespace {
 // decided by the signs at their ends (a field that proves nothing anywhere,
 // such as one that is NaN on a whole region's border, ends in bounded time).
 constexpr int kMaxDepth = 60;
-constexpr int kMaxPieces = 1 << 16;
+constexpr int kMaxPieces = 2048;
 
 struct Marcher {
   const Tape& tape;
@@ -141,6 +141,10 @@ void ImplicitShape::intersect(const Primitive& prim, uint32_t id, PrimitiveShape
       fb = d[a] > 0 ? face_hi : face_lo;
     }
   }
+  // An unbounded field (a gyroid without bounds) is searched over the
+  // query's range, which an intersection makes finite.
+  if (!std::isfinite(ta)) ta = std::max(ta, t0);
+  if (!std::isfinite(tb)) tb = std::min(tb, t1);
   if (!(ta < tb) || !std::isfinite(ta) || !std::isfinite(tb) || ta > t1 || tb < t0) return;
 
   const Marcher m{shapes.fields[prim.mesh], o, d};
@@ -200,6 +204,18 @@ void ImplicitShape::intersect(const Primitive& prim, uint32_t id, PrimitiveShape
     }
     const Interval s = m.slope(p.a, p.b);
     const bool monotonic = s.lo > 0 || s.hi < 0;
+    if (!monotonic && !s.is_nan()) {
+      // The mean-value form: f(t) is within max|f'| · (b - a) / 2 of f at
+      // the middle, which proves a sign where the plain range has lost it
+      // to dependency (x - min(x, 1) over a piece is as wide as twice it).
+      const double mid = p.a + 0.5 * (p.b - p.a);
+      const double fm = m.sample(mid);
+      const double reach = std::max(std::fabs(s.lo), std::fabs(s.hi)) * (0.5 * (p.b - p.a)) * (1 + 1e-12);
+      if (std::fabs(fm) > reach) {
+        set_state(fm < 0, p.a, surface);
+        continue;
+      }
+    }
     if (monotonic || p.depth >= kMaxDepth || p.b - p.a <= min_width || pieces >= kMaxPieces) {
       settle_by_ends(p.a, p.b);
       continue;
