@@ -29,6 +29,7 @@ namespace raycast::field {
 struct Interval {
   double lo, hi;  // uninitialised by default: a tape's register file is not zeroed per sample
 
+  // cppcheck-suppress uninitMemberVar
   Interval() = default;
   constexpr Interval(double v) : lo(v), hi(v) {}  // NOLINT(google-explicit-constructor): a point
   constexpr Interval(double l, double h) : lo(l), hi(h) {}
