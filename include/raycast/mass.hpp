@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "raycast/scene.hpp"
@@ -66,5 +67,51 @@ struct MassProperties {
 /// to z. Throws raycast::Error for a solid with no finite volume (a bare
 /// half-space) or an open polyhedron.
 MassProperties mass_properties(const Scene& scene, const MassOptions& options = {});
+
+/// One piece of a ray parallel to +z that lies inside the solid: z from
+/// z_in to z_out (world coordinates, z_in <= z_out).
+struct MassSegment {
+  double z_in = 0, z_out = 0;
+  double density = 1;
+  /// -1: a piece of the whole solid (volume, mass, centroid and inertia
+  /// count it; pieces must not overlap). r >= 0: a piece of region r's own
+  /// solid (that region's volume and mass, and overlaps between regions).
+  int region = -1;
+  /// What bounds the piece (a surface id, e.g. primitive << 32 | face).
+  /// Where the ids of the whole solid's pieces change between two rays, an
+  /// edge of its footprint lies between them: the integrand jumps or kinks
+  /// there, and the quadrature places a breakpoint.
+  uint64_t in_id = 0, out_id = 0;
+};
+
+/// A solid given by the rays parallel to +z through it, for the same
+/// adaptive quadrature as mass_properties(Scene) (which is built on it).
+struct MassSource {
+  /// The integration box: the solid lies inside it.
+  Vec3 lo, hi;
+  /// Appends to `out` (empty on entry) the pieces of the ray parallel to +z
+  /// through (x, y), and returns how many rays that cost (for the count).
+  /// With `solid_only` set only the whole solid's pieces (region -1) are
+  /// needed: the call only looks for edges. Called from several threads at
+  /// once; it must not throw except raycast::Error.
+  std::function<int(double x, double y, bool solid_only, std::vector<MassSegment>& out)> segments;
+  /// Names of the regions 0 .. n-1 that MassSegment::region refers to
+  /// (empty: no figures per region).
+  std::vector<std::string> regions;
+  /// The region pairs whose solids may overlap: their overlap volumes are
+  /// reported.
+  std::vector<std::pair<int, int>> overlap_pairs;
+  /// The narrowest part's extent along x and y (0: unknown): the first
+  /// samples are no farther apart than half of it, so nothing falls between.
+  double feature_x = 0, feature_y = 0;
+  /// Points where the footprint seen along z may have corners (the vertices
+  /// of blocks and meshes): sampled exactly, since the rays along z do not
+  /// see a corner as a change. Optional.
+  std::vector<Vec3> corners;
+};
+
+/// The adaptive quadrature of mass_properties(Scene) over a caller's
+/// solid. Throws raycast::Error for an empty or non-finite box.
+MassProperties mass_properties(const MassSource& source, const MassOptions& options = {});
 
 }  // namespace raycast

@@ -183,68 +183,49 @@ struct Layout {
   int size() const { return kMain + 2 * regions + static_cast<int>(pairs.size()); }
 };
 
-// Per-thread state for casting the rays of one line of samples.
+// Per-thread working memory: the pieces of one ray, and its ray count.
 struct Caster {
-  CsgEvaluator eval;
-  SpanList spans;
-  std::vector<SpanList> region_spans;
-  SpanList overlap;
+  std::vector<MassSegment> segments;
+  std::vector<std::vector<const MassSegment*>> by_region;
   uint64_t rays = 0;
 };
 
+// The whole length of the overlap of two lists of intervals, each in order
+// along z.
+double overlap_length(const std::vector<const MassSegment*>& a, const std::vector<const MassSegment*>& b) {
+  double sum = 0;
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    const double lo = std::max(a[i]->z_in, b[j]->z_in), hi = std::min(a[i]->z_out, b[j]->z_out);
+    if (hi > lo) sum += hi - lo;
+    if (a[i]->z_out < b[j]->z_out)
+      ++i;
+    else
+      ++j;
+  }
+  return sum;
+}
+
 class MassIntegrator {
  public:
-  MassIntegrator(const Scene::Impl& s, const MassOptions& o) : s_(s), options_(o) {
-    // Surfaces first: they are outside the solid's tree and bounds.
-    if (s.stats.open_edges > 0)
-      throw Error(
-          fmt::format("the scene has open surfaces ({} open edges: an open polyhedron or mesh, or NFF "
-                      "polygons): their inside is undefined, so they cannot be weighed",
-                      s.stats.open_edges));
-    if (!s.tree.surfaces.empty())
-      throw Error(
-          "the scene has surfaces (polyhedron(surface = true), NFF polygons), which have no inside to "
-          "weigh");
-    if (s.bounds.empty || s.tree.nodes.empty()) throw Error("the scene has no solid to weigh");
-    if (!s.bounds.bounded)
-      throw Error(
-          "the solid is unbounded (a half-space reaches infinity): mass properties need a bounded solid");
-    // OpenSCAD's background objects ('%') are drawn, not weighed: they
-    // count as empty, like the primitives outside a region.
-    for (size_t p = 0; p < s.primitive_info.size(); ++p)
-      if (s.primitive_info[p].background) {
-        solid_.assign(s.tree.primitives.size(), 1);
-        for (size_t q = 0; q < s.primitive_info.size(); ++q)
-          solid_[q] = s.primitive_info[q].background ? 0 : 1;
-        break;
-      }
-    box_ = Box{s.bounds.lo, s.bounds.hi};
+  MassIntegrator(const MassSource& src, const MassOptions& o) : src_(src), options_(o) {
+    box_ = Box{src.lo, src.hi};
+    for (int a = 0; a < 3; ++a)
+      if (!(std::isfinite(src.lo[a]) && std::isfinite(src.hi[a]) && src.lo[a] < src.hi[a]))
+        throw Error("the solid's box is empty or not finite: nothing to weigh");
+    if (!src.segments) throw Error("no segment source to weigh");
     center_ = box_.center();
     size_ = std::max({box_.size().x, box_.size().y, box_.size().z});
-    // Regions: masks over the primitives, and the pairs that may overlap.
-    const int regions = static_cast<int>(s.regions.size());
-    if (regions > 1 && regions <= 64) {
+    const int regions = static_cast<int>(src.regions.size());
+    if (regions > 0) {
       layout_.regions = regions;
-      masks_.assign(regions, std::vector<uint8_t>(s.tree.primitives.size(), 0));
-      std::vector<Box> rbox(regions);
-      for (size_t p = 0; p < s.tree.primitives.size(); ++p) {
-        if (s.primitive_info[p].background) continue;
-        const int r = s.primitive_info[p].region;
-        masks_[r][p] = 1;
-        rbox[r].extend(s.tree.primitives[p].world_box);
-      }
-      for (int a = 0; a < regions; ++a)
-        for (int b = a + 1; b < regions; ++b)
-          if (!intersect(rbox[a], rbox[b]).empty()) layout_.pairs.push_back({a, b});
+      for (const auto& [a, b] : src.overlap_pairs)
+        if (a >= 0 && b >= 0 && a < regions && b < regions && a != b) layout_.pairs.push_back({a, b});
     }
-    // The first samples must not step over a primitive: no wider than half
-    // the narrowest primitive along each axis.
-    double min_x = box_.size().x, min_y = box_.size().y;
-    for (const Primitive& p : s.tree.primitives) {
-      if (!p.world_box.bounded()) continue;
-      min_x = std::min(min_x, p.world_box.size().x);
-      min_y = std::min(min_y, p.world_box.size().y);
-    }
+    // The first samples must not step over a part: no wider than half the
+    // narrowest one along each axis.
+    const double min_x = src.feature_x > 0 ? std::min(src.feature_x, box_.size().x) : box_.size().x;
+    const double min_y = src.feature_y > 0 ? std::min(src.feature_y, box_.size().y) : box_.size().y;
     pieces_x_ = std::clamp(static_cast<int>(std::ceil(2 * box_.size().x / std::max(min_x, 1e-300))), 4, 512);
     pieces_y_ = std::clamp(static_cast<int>(std::ceil(2 * box_.size().y / std::max(min_y, 1e-300))), 8, 512);
   }
@@ -276,16 +257,23 @@ class MassIntegrator {
   void cast(Caster& c, double x, double y, double* v) {
     const int k = layout_.size();
     std::fill(v, v + k, 0.0);
-    const double z_start = box_.lo.z - 0.01 * (box_.size().z + size_);
-    const RayD ray{{x, y, z_start}, {0, 0, 1}, 0, kInf};
-    const double dx = x - center_.x, dy = y - center_.y, z_base = z_start - center_.z;
-    ++c.rays;
-    solid_spans(c, ray);
-    for (const Span& span : c.spans) {
-      const double z0 = z_base + span.t_in, z1 = z_base + span.t_out, len = z1 - z0;
-      const SurfaceRef& ref = span.in.is_surface() ? span.in : span.out;
-      const double rho =
-          ref.is_surface() ? s_.materials[s_.tree.primitives[ref.primitive].material].density : 1;
+    const double dx = x - center_.x, dy = y - center_.y;
+    c.segments.clear();
+    c.rays += static_cast<uint64_t>(src_.segments(x, y, false, c.segments));
+    if (layout_.regions > 0) {
+      c.by_region.resize(layout_.regions);
+      for (auto& list : c.by_region) list.clear();
+    }
+    for (const MassSegment& seg : c.segments) {
+      const double len = seg.z_out - seg.z_in, rho = seg.density;
+      if (seg.region >= 0) {
+        if (seg.region >= layout_.regions) continue;
+        v[kMain + 2 * seg.region] += len;
+        v[kMain + 2 * seg.region + 1] += rho * len;
+        c.by_region[seg.region].push_back(&seg);
+        continue;
+      }
+      const double z0 = seg.z_in - center_.z, z1 = seg.z_out - center_.z;
       const double m = rho * len;
       const double z1m = 0.5 * (z0 + z1) * m;                    // ∫ρz: len·(z0 + z1)/2
       const double z2m = (z1 * z1 + z1 * z0 + z0 * z0) / 3 * m;  // ∫ρz²: no cancellation
@@ -301,48 +289,28 @@ class MassIntegrator {
       v[9] += dx * z1m;
       v[10] += dy * z1m;
     }
-    if (layout_.regions == 0) return;
-    c.region_spans.resize(layout_.regions);
-    const SpanTolerance tol = tolerance_for_ray(ray.origin, ray.dir);
-    for (int r = 0; r < layout_.regions; ++r) {
-      ++c.rays;
-      c.eval.all_spans(s_.tree, ray, masks_[r], c.region_spans[r]);
-      for (const Span& span : c.region_spans[r]) {
-        const SurfaceRef& ref = span.in.is_surface() ? span.in : span.out;
-        const double rho =
-            ref.is_surface() ? s_.materials[s_.tree.primitives[ref.primitive].material].density : 1;
-        v[kMain + 2 * r] += span.t_out - span.t_in;
-        v[kMain + 2 * r + 1] += rho * (span.t_out - span.t_in);
-      }
-    }
     for (size_t p = 0; p < layout_.pairs.size(); ++p) {
       const auto [a, b] = layout_.pairs[p];
-      if (c.region_spans[a].empty() || c.region_spans[b].empty()) continue;
-      combine(SetOp::kIntersection, c.region_spans[a], c.region_spans[b], tol, c.overlap);
-      for (const Span& span : c.overlap) v[kMain + 2 * layout_.regions + p] += span.t_out - span.t_in;
+      if (c.by_region[a].empty() || c.by_region[b].empty()) continue;
+      v[kMain + 2 * layout_.regions + p] += overlap_length(c.by_region[a], c.by_region[b]);
     }
   }
 
-  // The solid's spans along the ray into c.spans.
-  void solid_spans(Caster& c, const RayD& ray) {
-    if (solid_.empty())
-      c.eval.all_spans(s_.tree, ray, c.spans);
-    else
-      c.eval.all_spans(s_.tree, ray, solid_, c.spans);
-  }
-
-  // What a ray sees, as a number: its spans' surfaces. Where it changes
-  // between two samples, an edge of the solid's silhouette lies between them
-  // and the integrand jumps or kinks there.
+  // What a ray sees, as a number: the surfaces of the solid's pieces. Where
+  // it changes between two samples, an edge of the solid's silhouette lies
+  // between them and the integrand jumps or kinks there.
   uint64_t signature(Caster& c, double x, double y) {
-    const double z_start = box_.lo.z - 0.01 * (box_.size().z + size_);
-    ++c.rays;
-    solid_spans(c, RayD{{x, y, z_start}, {0, 0, 1}, 0, kInf});
-    uint64_t h = 1469598103934665603ull ^ c.spans.size();
-    for (const Span& span : c.spans)
-      for (const SurfaceRef& r : {span.in, span.out})
-        h = (h ^ (uint64_t{r.primitive} << 32 | r.face)) * 1099511628211ull;
-    return h;
+    c.segments.clear();
+    c.rays += static_cast<uint64_t>(src_.segments(x, y, true, c.segments));
+    uint64_t h = 1469598103934665603ull;
+    uint64_t n = 0;
+    for (const MassSegment& seg : c.segments) {
+      if (seg.region >= 0) continue;
+      ++n;
+      h = (h ^ seg.in_id) * 1099511628211ull;
+      h = (h ^ seg.out_id) * 1099511628211ull;
+    }
+    return h ^ n;
   }
 
   // Roth's binary search for the edge: narrows [lo, hi] (whose ends see
@@ -486,29 +454,14 @@ class MassIntegrator {
         value, error);
   }
 
-  // Every corner of a block or mesh strictly within the box, by y; none
-  // when there are more than kMaxCorners (a fine mesh: its facets are
-  // small next to the sample spacing anyway).
+  // The source's corners strictly within the box, by y; none when there are
+  // more than kMaxCorners (a fine mesh: its facets are small next to the
+  // sample spacing anyway).
   static constexpr size_t kMaxCorners = 4096;
   std::vector<Vec3> corners() const {
     std::vector<Vec3> ys;
-    auto add = [&](const Primitive& prim, const Vec3& local) {
-      const Vec3 q = prim.xf.world_from_local.point(local);
+    for (const Vec3& q : src_.corners)
       if (q.y > box_.lo.y && q.y < box_.hi.y && q.x > box_.lo.x && q.x < box_.hi.x) ys.push_back(q);
-    };
-    for (const Primitive& prim : s_.tree.primitives) {
-      if (ys.size() > kMaxCorners) return {};
-      if (prim.type == PrimitiveType::kBlock) {
-        for (int c = 0; c < 8; ++c)
-          add(prim, {c & 1 ? prim.local_box.hi.x : prim.local_box.lo.x,
-                     c & 2 ? prim.local_box.hi.y : prim.local_box.lo.y,
-                     c & 4 ? prim.local_box.hi.z : prim.local_box.lo.z});
-      } else if (prim.type == PrimitiveType::kMesh) {
-        const auto& vertices = s_.tree.meshes[prim.mesh].vertices();
-        if (vertices.size() > kMaxCorners) return {};
-        for (const Vec3& v : vertices) add(prim, v);
-      }
-    }
     if (ys.size() > kMaxCorners) return {};
     std::sort(ys.begin(), ys.end(), [](const Vec3& a, const Vec3& b) { return a.y < b.y; });
     return ys;
@@ -588,14 +541,12 @@ class MassIntegrator {
 
   MassProperties assemble(const std::vector<double>& v, const std::vector<double>& e) const;
 
-  const Scene::Impl& s_;
+  const MassSource& src_;
   const MassOptions& options_;
   Box box_;
   Vec3 center_;
   double size_ = 0;
   Layout layout_;
-  std::vector<std::vector<uint8_t>> masks_;
-  std::vector<uint8_t> solid_;  // empty, or 0 for the background primitives the solid leaves out
   std::vector<Vec3> corners_;   // corners(), set by outer()
   int pieces_x_ = 4, pieces_y_ = 8;
   tbb::enumerable_thread_specific<Caster> casters_;
@@ -682,26 +633,153 @@ MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std:
   symmetric_eigen(r.inertia_centroid, r.principal_moments, r.principal_axes);
   for (int g = 0; g < layout_.regions; ++g)
     r.regions.push_back(
-        {s_.regions[g], {v[kMain + 2 * g], e[kMain + 2 * g]}, {v[kMain + 2 * g + 1], e[kMain + 2 * g + 1]}});
-  if (layout_.regions == 0 && !s_.regions.empty()) r.regions.push_back({s_.regions[0], r.volume, r.mass});
+        {src_.regions[g], {v[kMain + 2 * g], e[kMain + 2 * g]}, {v[kMain + 2 * g + 1], e[kMain + 2 * g + 1]}});
   for (size_t p = 0; p < layout_.pairs.size(); ++p) {
     const double vol = v[kMain + 2 * layout_.regions + p];
     // Below the error of the volume itself, an overlap is not resolved.
     if (vol > e[0] + 1e-12 * std::fabs(v[0]))
-      r.overlaps.push_back({s_.regions[layout_.pairs[p].first], s_.regions[layout_.pairs[p].second], vol});
+      r.overlaps.push_back({src_.regions[layout_.pairs[p].first], src_.regions[layout_.pairs[p].second], vol});
   }
   return r;
 }
 
-}  // namespace
+// The scene's solid as a MassSource: its CSG tree's spans along z.
+class SceneSource {
+ public:
+  explicit SceneSource(const Scene::Impl& s) : s_(s) {
+    // Surfaces first: they are outside the solid's tree and bounds.
+    if (s.stats.open_edges > 0)
+      throw Error(
+          fmt::format("the scene has open surfaces ({} open edges: an open polyhedron or mesh, or NFF "
+                      "polygons): their inside is undefined, so they cannot be weighed",
+                      s.stats.open_edges));
+    if (!s.tree.surfaces.empty())
+      throw Error(
+          "the scene has surfaces (polyhedron(surface = true), NFF polygons), which have no inside to "
+          "weigh");
+    if (s.bounds.empty || s.tree.nodes.empty()) throw Error("the scene has no solid to weigh");
+    if (!s.bounds.bounded)
+      throw Error(
+          "the solid is unbounded (a half-space reaches infinity): mass properties need a bounded solid");
+    // OpenSCAD's background objects ('%') are drawn, not weighed: they
+    // count as empty, like the primitives outside a region.
+    for (size_t p = 0; p < s.primitive_info.size(); ++p)
+      if (s.primitive_info[p].background) {
+        solid_.assign(s.tree.primitives.size(), 1);
+        for (size_t q = 0; q < s.primitive_info.size(); ++q)
+          solid_[q] = s.primitive_info[q].background ? 0 : 1;
+        break;
+      }
+    source_.lo = s.bounds.lo;
+    source_.hi = s.bounds.hi;
+    const Box box{s.bounds.lo, s.bounds.hi};
+    z_start_ = box.lo.z - 0.01 * (box.size().z + std::max({box.size().x, box.size().y, box.size().z}));
+    // Regions: masks over the primitives, and the pairs that may overlap.
+    const int regions = static_cast<int>(s.regions.size());
+    if (regions > 1 && regions <= 64) {
+      source_.regions = s.regions;
+      masks_.assign(regions, std::vector<uint8_t>(s.tree.primitives.size(), 0));
+      std::vector<Box> rbox(regions);
+      for (size_t p = 0; p < s.tree.primitives.size(); ++p) {
+        if (s.primitive_info[p].background) continue;
+        const int r = s.primitive_info[p].region;
+        masks_[r][p] = 1;
+        rbox[r].extend(s.tree.primitives[p].world_box);
+      }
+      for (int a = 0; a < regions; ++a)
+        for (int b = a + 1; b < regions; ++b)
+          if (!intersect(rbox[a], rbox[b]).empty()) source_.overlap_pairs.push_back({a, b});
+    }
+    double min_x = box.size().x, min_y = box.size().y;
+    for (const Primitive& p : s.tree.primitives) {
+      if (!p.world_box.bounded()) continue;
+      min_x = std::min(min_x, p.world_box.size().x);
+      min_y = std::min(min_y, p.world_box.size().y);
+    }
+    source_.feature_x = min_x;
+    source_.feature_y = min_y;
+    // The corners of blocks and meshes, while they are few.
+    for (const Primitive& prim : s.tree.primitives) {
+      auto add = [&](const Vec3& local) { source_.corners.push_back(prim.xf.world_from_local.point(local)); };
+      if (prim.type == PrimitiveType::kBlock) {
+        for (int c = 0; c < 8; ++c)
+          add({c & 1 ? prim.local_box.hi.x : prim.local_box.lo.x, c & 2 ? prim.local_box.hi.y : prim.local_box.lo.y,
+               c & 4 ? prim.local_box.hi.z : prim.local_box.lo.z});
+      } else if (prim.type == PrimitiveType::kMesh) {
+        const auto& vertices = s.tree.meshes[prim.mesh].vertices();
+        if (vertices.size() > 4096) continue;
+        for (const Vec3& v : vertices) add(v);
+      }
+    }
+    source_.segments = [this](double x, double y, bool solid_only, std::vector<MassSegment>& out) {
+      return segments(x, y, solid_only, out);
+    };
+  }
 
-MassProperties mass_properties(const Scene& scene, const MassOptions& options) {
+  const MassSource& source() const { return source_; }
+
+ private:
+  struct Caster {
+    CsgEvaluator eval;
+    SpanList spans;
+  };
+
+  double density(const Span& span) const {
+    const SurfaceRef& ref = span.in.is_surface() ? span.in : span.out;
+    return ref.is_surface() ? s_.materials[s_.tree.primitives[ref.primitive].material].density : 1;
+  }
+
+  static uint64_t id(const SurfaceRef& r) { return uint64_t{r.primitive} << 32 | r.face; }
+
+  int segments(double x, double y, bool solid_only, std::vector<MassSegment>& out) {
+    Caster& c = casters_.local();
+    const RayD ray{{x, y, z_start_}, {0, 0, 1}, 0, kInf};
+    if (solid_.empty())
+      c.eval.all_spans(s_.tree, ray, c.spans);
+    else
+      c.eval.all_spans(s_.tree, ray, solid_, c.spans);
+    for (const Span& span : c.spans)
+      out.push_back({z_start_ + span.t_in, z_start_ + span.t_out, density(span), -1, id(span.in), id(span.out)});
+    if (solid_only || masks_.empty()) return 1;
+    for (size_t r = 0; r < masks_.size(); ++r) {
+      c.eval.all_spans(s_.tree, ray, masks_[r], c.spans);
+      for (const Span& span : c.spans)
+        out.push_back({z_start_ + span.t_in, z_start_ + span.t_out, density(span), static_cast<int>(r),
+                       id(span.in), id(span.out)});
+    }
+    return 1 + static_cast<int>(masks_.size());
+  }
+
+  const Scene::Impl& s_;
+  MassSource source_;
+  double z_start_ = 0;
+  std::vector<std::vector<uint8_t>> masks_;
+  std::vector<uint8_t> solid_;  // empty, or 0 for the background primitives the solid leaves out
+  tbb::enumerable_thread_specific<Caster> casters_;
+};
+
+void check_options(const MassOptions& options) {
   if (options.resolution < 0 || options.resolution > 100000)
     throw Error("resolution must be between 1 and 100000");
   if (options.resolution == 0 && !(options.tolerance >= 1e-12 && options.tolerance < 1))
     throw Error("tolerance must be between 1e-12 and 1");
-  MassIntegrator integrator(scene.impl(), options);
+}
+
+}  // namespace
+
+MassProperties mass_properties(const MassSource& source, const MassOptions& options) {
+  check_options(options);
+  MassIntegrator integrator(source, options);
   return integrator.run();
+}
+
+MassProperties mass_properties(const Scene& scene, const MassOptions& options) {
+  check_options(options);
+  const SceneSource source(scene.impl());
+  MassProperties r = mass_properties(source.source(), options);
+  if (r.regions.empty() && scene.impl().regions.size() == 1)
+    r.regions.push_back({scene.impl().regions[0], r.volume, r.mass});
+  return r;
 }
 
 }  // namespace raycast

@@ -212,3 +212,29 @@ TEST(Mass, RotatedBlocksLoseNothingAtTheirCorners) {
 
 }  // namespace
 }  // namespace raycast
+
+namespace raycast {
+namespace {
+
+// The generic entry point over a caller's rays: a ball of radius 2 at
+// (1, 0, 0) given by its chords in closed form, as a volume or an implicit
+// solid would give them.
+TEST(MassSource, AnalyticBallThroughTheGenericEntryPoint) {
+  MassSource src;
+  src.lo = {-1, -2, -2};
+  src.hi = {3, 2, 2};
+  src.segments = [](double x, double y, bool, std::vector<MassSegment>& out) {
+    const double q = 4 - (x - 1) * (x - 1) - y * y;
+    if (q > 0) out.push_back({-std::sqrt(q), std::sqrt(q), 2.5, -1, 1, 2});
+    return 1;
+  };
+  const MassProperties m = mass_properties(src);
+  const double v = 4.0 / 3 * kPi * 8;
+  expect_estimate(m.volume, v, 1e-6, "volume");
+  expect_estimate(m.mass, 2.5 * v, 1e-6, "mass");
+  expect_estimate(m.centroid[0], 1, 1e-6, "cx");
+  EXPECT_GT(m.rays, 1000u);
+}
+
+}  // namespace
+}  // namespace raycast
