@@ -16,8 +16,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <mutex>
 
+#include "analysis/quadrature.hpp"
 #include "scene/scene_impl.hpp"
 
 namespace raycast {
@@ -66,121 +69,17 @@ void gk_combine(double a, double b, int k, const double* f, const double* inner,
   }
 }
 
-// Globally adaptive integration of a vector function over [a, b]: starts from
-// `pieces` equal intervals (so that no part of the solid falls between the
-// first samples), then keeps bisecting the interval whose error is largest
-// against its component's allowance until the totals are within it.
-class AdaptiveIntegral {
- public:
-  // sample(xs, n, values, errors): fills n sample vectors (k values each).
-  using Sampler = std::function<void(const double* xs, int n, double* values, double* errors)>;
-
-  AdaptiveIntegral(int k, const double* allowance, int max_intervals)
-      : k_(k), allowance_(allowance, allowance + k), max_intervals_(max_intervals) {}
-
-  void run(double a, double b, int pieces, const Sampler& sample, double* value, double* error) {
-    intervals_.clear();
-    store_.clear();
-    const double step = (b - a) / pieces;
-    // First pass: all pieces at once (the sampler may run them in parallel).
-    std::vector<double> xs(static_cast<size_t>(pieces) * 15);
-    for (int p = 0; p < pieces; ++p)
-      gk_nodes(a + p * step, p + 1 == pieces ? b : a + (p + 1) * step, &xs[15 * p]);
-    evaluate(
-        xs, pieces,
-        [&](int p) {
-          return std::pair{a + p * step, p + 1 == pieces ? b : a + (p + 1) * step};
-        },
-        sample);
-    std::vector<double> total(k_), total_err(k_);
-    auto sum = [&] {
-      std::fill(total.begin(), total.end(), 0.0);
-      std::fill(total_err.begin(), total_err.end(), 0.0);
-      for (const Interval& iv : intervals_)
-        for (int c = 0; c < k_; ++c) {
-          total[c] += store_[iv.offset + c];
-          total_err[c] += store_[iv.offset + k_ + c];
-        }
-    };
-    sum();
-    while (static_cast<int>(intervals_.size()) < max_intervals_) {
-      bool done = true;
-      for (int c = 0; c < k_; ++c) done &= total_err[c] <= allowance_[c];
-      if (done) break;
-      // Split the worst interval (and, for parallelism, the next few worst).
-      std::make_heap(intervals_.begin(), intervals_.end());
-      const int batch = std::min<int>(8, static_cast<int>(intervals_.size()));
-      std::vector<Interval> split;
-      for (int i = 0; i < batch; ++i) {
-        std::pop_heap(intervals_.begin(), intervals_.end() - i);
-        split.push_back(intervals_[intervals_.size() - 1 - i]);
-      }
-      intervals_.resize(intervals_.size() - batch);
-      xs.assign(split.size() * 30, 0);
-      for (size_t i = 0; i < split.size(); ++i) {
-        const double mid = 0.5 * (split[i].a + split[i].b);
-        gk_nodes(split[i].a, mid, &xs[30 * i]);
-        gk_nodes(mid, split[i].b, &xs[30 * i + 15]);
-      }
-      evaluate(
-          xs, static_cast<int>(2 * split.size()),
-          [&](int p) {
-            const Interval& s = split[static_cast<size_t>(p / 2)];
-            const double mid = 0.5 * (s.a + s.b);
-            return p % 2 == 0 ? std::pair{s.a, mid} : std::pair{mid, s.b};
-          },
-          sample);
-      sum();
-    }
-    std::copy(total.begin(), total.end(), value);
-    std::copy(total_err.begin(), total_err.end(), error);
-  }
-
-  int intervals() const { return static_cast<int>(intervals_.size()); }
-
- private:
-  struct Interval {
-    double a, b;
-    size_t offset;  // value then error vectors in store_
-    double priority;
-    bool operator<(const Interval& o) const { return priority < o.priority; }
-  };
-
-  template <class Bounds>
-  void evaluate(const std::vector<double>& xs, int count, Bounds&& bounds, const Sampler& sample) {
-    const size_t n = static_cast<size_t>(count) * 15;
-    values_.resize(n * k_);
-    errors_.resize(n * k_);
-    sample(xs.data(), static_cast<int>(n), values_.data(), errors_.data());
-    for (int p = 0; p < count; ++p) {
-      const auto [a, b] = bounds(p);
-      Interval iv{a, b, store_.size(), 0};
-      store_.resize(store_.size() + 2 * k_);
-      gk_combine(a, b, k_, &values_[static_cast<size_t>(p) * 15 * k_],
-                 &errors_[static_cast<size_t>(p) * 15 * k_], &store_[iv.offset], &store_[iv.offset + k_]);
-      for (int c = 0; c < k_; ++c)
-        if (allowance_[c] > 0)
-          iv.priority = std::max(iv.priority, store_[iv.offset + k_ + c] / allowance_[c]);
-      intervals_.push_back(iv);
-    }
-  }
-
-  int k_;
-  std::vector<double> allowance_;
-  int max_intervals_;
-  std::vector<Interval> intervals_;
-  std::vector<double> store_, values_, errors_;
-};
-
 // Components of the integrand, all relative to the bounds' centre for
 // precision: volume, mass, ∫ρx, ∫ρy, ∫ρz, ∫ρx², ∫ρy², ∫ρz², ∫ρxy, ∫ρxz, ∫ρyz;
-// then a volume and a mass per region, then an overlap volume per pair.
+// then a volume and a mass per region, then an overlap volume per pair,
+// then the number of segments per ray (for the rounding floor).
 constexpr int kMain = 11;
 
 struct Layout {
   int regions = 0;
   std::vector<std::pair<int, int>> pairs;  // region pairs whose boxes overlap
-  int size() const { return kMain + 2 * regions + static_cast<int>(pairs.size()); }
+  int segments() const { return kMain + 2 * regions + static_cast<int>(pairs.size()); }
+  int size() const { return segments() + 1; }
 };
 
 // Per-thread working memory: the pieces of one ray, and its ray count.
@@ -206,6 +105,17 @@ double overlap_length(const std::vector<const MassSegment*>& a, const std::vecto
   return sum;
 }
 
+constexpr uint64_t kFnvBasis = 1469598103934665603ull, kFnvPrime = 1099511628211ull;
+constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
+
+// The integral is nested: over y of the integral over x of the moments of
+// each ray along z. Both levels are quadrature::PiecewiseIntegral over the
+// pieces between the edges that Roth's binary search finds: along a row the
+// edges of the footprint, across rows the y where a row's sequence of
+// pieces changes (where the footprint's outline has a horizontal tangent,
+// a corner or a cusp, or two edges cross). Every sample of either level is
+// checked against its piece (a ray's surfaces, a row's sequence of pieces),
+// so an edge the first samples stepped over is found from the samples.
 class MassIntegrator {
  public:
   MassIntegrator(const MassSource& src, const MassOptions& o) : src_(src), options_(o) {
@@ -216,6 +126,8 @@ class MassIntegrator {
     if (!src.segments) throw Error("no segment source to weigh");
     center_ = box_.center();
     size_ = std::max({box_.size().x, box_.size().y, box_.size().z});
+    magnitude_ = size_;
+    for (int a = 0; a < 3; ++a) magnitude_ = std::max({magnitude_, std::fabs(src.lo[a]), std::fabs(src.hi[a])});
     const int regions = static_cast<int>(src.regions.size());
     if (regions > 0) {
       layout_.regions = regions;
@@ -231,30 +143,33 @@ class MassIntegrator {
   }
 
   MassProperties run() {
-    const auto start = std::chrono::steady_clock::now();
+    start_ = std::chrono::steady_clock::now();
     const int threads = options_.threads > 0 ? options_.threads : tbb::info::default_concurrency();
     tbb::task_arena arena(threads);
     const int k = layout_.size();
     std::vector<double> value(k), error(k);
+    double floor_rel = 0;
     arena.execute([&] {
       if (options_.resolution > 0) {
         fixed_grid(options_.resolution, value.data(), error.data());
       } else {
         // Scales from a coarse pass, then the adaptive integral to tolerance.
         std::vector<double> allowance(k, 0.0);
-        coarse_scales(allowance.data());
+        floor_rel = coarse_scales(allowance.data());
         outer(allowance.data(), value.data(), error.data());
       }
     });
-    MassProperties r = assemble(value, error);
+    if (options_.resolution == 0) floor_rel = rounding_floor(value);
+    MassProperties r = assemble(value, error, floor_rel);
     for (const Caster& c : casters_) r.rays += c.rays;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     return r;
   }
 
  private:
-  // The integrand at (x, y): moments of everything inside along the ray.
-  void cast(Caster& c, double x, double y, double* v) {
+  // The integrand at (x, y): moments of everything inside along the ray;
+  // returns what the ray sees (its signature).
+  uint64_t cast(Caster& c, double x, double y, double* v) {
     const int k = layout_.size();
     std::fill(v, v + k, 0.0);
     const double dx = x - center_.x, dy = y - center_.y;
@@ -264,6 +179,7 @@ class MassIntegrator {
       c.by_region.resize(layout_.regions);
       for (auto& list : c.by_region) list.clear();
     }
+    uint64_t h = kFnvBasis, n = 0;
     for (const MassSegment& seg : c.segments) {
       const double len = seg.z_out - seg.z_in, rho = seg.density;
       if (seg.region >= 0) {
@@ -273,6 +189,8 @@ class MassIntegrator {
         c.by_region[seg.region].push_back(&seg);
         continue;
       }
+      ++n;
+      h = ((h ^ seg.in_id) * kFnvPrime ^ seg.out_id) * kFnvPrime;
       const double z0 = seg.z_in - center_.z, z1 = seg.z_out - center_.z;
       const double m = rho * len;
       const double z1m = 0.5 * (z0 + z1) * m;                    // ∫ρz: len·(z0 + z1)/2
@@ -289,11 +207,13 @@ class MassIntegrator {
       v[9] += dx * z1m;
       v[10] += dy * z1m;
     }
+    v[layout_.segments()] = static_cast<double>(n);
     for (size_t p = 0; p < layout_.pairs.size(); ++p) {
       const auto [a, b] = layout_.pairs[p];
       if (c.by_region[a].empty() || c.by_region[b].empty()) continue;
       v[kMain + 2 * layout_.regions + p] += overlap_length(c.by_region[a], c.by_region[b]);
     }
+    return h ^ n;
   }
 
   // What a ray sees, as a number: the surfaces of the solid's pieces. Where
@@ -302,85 +222,51 @@ class MassIntegrator {
   uint64_t signature(Caster& c, double x, double y) {
     c.segments.clear();
     c.rays += static_cast<uint64_t>(src_.segments(x, y, true, c.segments));
-    uint64_t h = 1469598103934665603ull;
-    uint64_t n = 0;
+    uint64_t h = kFnvBasis, n = 0;
     for (const MassSegment& seg : c.segments) {
       if (seg.region >= 0) continue;
       ++n;
-      h = (h ^ seg.in_id) * 1099511628211ull;
-      h = (h ^ seg.out_id) * 1099511628211ull;
+      h = ((h ^ seg.in_id) * kFnvPrime ^ seg.out_id) * kFnvPrime;
     }
     return h ^ n;
   }
 
-  // Roth's binary search for the edge: narrows [lo, hi] (whose ends see
-  // different things) down to `eps`, following every change on the way.
-  template <class Sig>
-  static void find_edges(double lo, uint64_t s_lo, double hi, uint64_t s_hi, double eps, Sig&& sig,
-                         std::vector<double>& edges, int depth = 0) {
-    if (hi - lo <= eps || depth > 60) {
-      edges.push_back(0.5 * (lo + hi));
-      return;
-    }
-    const double mid = 0.5 * (lo + hi);
-    const uint64_t s_mid = sig(mid);
-    if (s_mid != s_lo) find_edges(lo, s_lo, mid, s_mid, eps, sig, edges, depth + 1);
-    if (s_mid != s_hi) find_edges(mid, s_mid, hi, s_hi, eps, sig, edges, depth + 1);
+  uint64_t rays_so_far() const {
+    uint64_t n = 0;
+    for (const Caster& c : casters_) n += c.rays;
+    return n;
   }
 
-  // Breakpoints of [a, b]: its ends and every edge found between `samples`
-  // equally spaced samples; pieces between them are smooth for quadrature.
-  // `extra` are more sample points (inside [a, b]) where something small
-  // may hide between the equally spaced ones.
-  template <class Sig>
-  std::vector<double> breakpoints(double a, double b, int samples, Sig&& sig,
-                                  const std::vector<double>& extra = {}) {
+  // Between rounds of refinement: whether a budget is spent (or the user
+  // interrupted). The first reason stays.
+  quadrature::Stop budget() {
+    if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) throw Error("interrupted");
+    int why = stop_.load(std::memory_order_relaxed);
+    if (why == 0 && options_.max_seconds > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() > options_.max_seconds)
+      why = static_cast<int>(quadrature::Stop::kTimeBudget);
+    if (why == 0 && options_.max_rays > 0 && rays_so_far() > options_.max_rays)
+      why = static_cast<int>(quadrature::Stop::kRayBudget);
+    if (why != 0) {
+      int none = 0;
+      stop_.compare_exchange_strong(none, why);
+    }
+    return static_cast<quadrature::Stop>(why);
+  }
+
+  void note(quadrature::Stop why) {
+    if (why == quadrature::Stop::kPrecisionFloor) floor_hit_.store(true, std::memory_order_relaxed);
+  }
+
+  // The pieces of the row at y between the edges of the footprint, found
+  // from equally spaced samples, the corners' x near the row, and `hints`
+  // (where neighbouring rows had edges and pieces).
+  std::vector<quadrature::Piece> row_pieces(Caster& c, double y, const std::vector<double>& hints,
+                                            std::vector<quadrature::Edge>* edges) {
+    const int samples = 4 * pieces_x_;
     std::vector<double> xs(samples + 1);
-    for (int i = 0; i <= samples; ++i) xs[i] = a + (b - a) * i / samples;
-    if (!extra.empty()) {
-      xs.insert(xs.end(), extra.begin(), extra.end());
-      std::sort(xs.begin(), xs.end());
-      xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
-    }
-    const int n = static_cast<int>(xs.size()) - 1;
-    std::vector<uint64_t> ss(xs.size());
-    for (size_t i = 0; i < xs.size(); ++i) ss[i] = sig(xs[i]);
-    std::vector<double> cuts{a};
-    const double eps = 1e-12 * (b - a);
-    for (int i = 0; i < n; ++i)
-      if (ss[i] != ss[i + 1]) find_edges(xs[i], ss[i], xs[i + 1], ss[i + 1], eps, sig, cuts);
-    cuts.push_back(b);
-    std::sort(cuts.begin(), cuts.end());
-    return cuts;
-  }
-
-  // Integrates `sample` over [a, b] piece by piece between the breakpoints.
-  void integrate_pieces(const std::vector<double>& cuts, int pieces, const double* allowance,
-                        const AdaptiveIntegral::Sampler& sample, double* value, double* error) {
-    const int k = layout_.size();
-    std::fill(value, value + k, 0.0);
-    std::fill(error, error + k, 0.0);
-    std::vector<double> v(k), e(k), share(k);
-    const double total = cuts.back() - cuts.front();
-    for (size_t p = 0; p + 1 < cuts.size(); ++p) {
-      const double len = cuts[p + 1] - cuts[p];
-      if (!(len > 0)) continue;
-      // Each piece may use its length's share of the allowance.
-      for (int c = 0; c < k; ++c) share[c] = allowance[c] * len / total;
-      AdaptiveIntegral integral(k, share.data(), 2000);
-      integral.run(cuts[p], cuts[p + 1], std::max(1, static_cast<int>(std::ceil(pieces * len / total))),
-                   sample, v.data(), e.data());
-      for (int c = 0; c < k; ++c) {
-        value[c] += v[c];
-        error[c] += e[c];
-      }
-    }
-  }
-
-  // The integral over x of the integrand at one y, adaptive to `allowance`
-  // (per unit of y, so that the outer integral's share adds up).
-  void inner(Caster& c, double y, const double* allowance, double* value, double* error) {
-    const int k = layout_.size();
+    for (int i = 0; i <= samples; ++i) xs[i] = box_.lo.x + box_.size().x * i / samples;
+    xs.back() = box_.hi.x;
     // Near a corner of a polyhedron's footprint the row's chord of it is
     // shorter than the sample spacing, but contains the corner's x.
     std::vector<double> extra;
@@ -390,68 +276,225 @@ class MassIntegrator {
                                  [](const Vec3& a, const Vec3& b) { return a.y < b.y; });
       for (; it != corners_.end() && it->y <= y + window; ++it) extra.push_back(it->x);
     }
-    std::vector<double> cuts = breakpoints(
-        box_.lo.x, box_.hi.x, 4 * pieces_x_, [&](double x) { return signature(c, x, y); }, extra);
+    for (const double x : extra)
+      if (x > box_.lo.x && x < box_.hi.x) xs.push_back(x);
+    for (const double x : hints)
+      if (x > box_.lo.x && x < box_.hi.x) xs.push_back(x);
+    if (xs.size() > static_cast<size_t>(samples + 1)) {
+      std::sort(xs.begin(), xs.end());
+      xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+    }
+    std::vector<uint64_t> sigs(xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) sigs[i] = signature(c, xs[i], y);
+    const quadrature::Probe probe = [&](double x) { return signature(c, x, y); };
+    std::vector<quadrature::Piece> pieces = pieces_between(xs, sigs, 1e-13 * box_.size().x, probe, edges);
     // An edge found within 1e-9 of a corner's x is a face through it: exact there.
     const double near = 1e-9 * box_.size().x;
-    for (const double x0 : extra) {
-      auto it = std::lower_bound(cuts.begin(), cuts.end(), x0 - near);
-      for (; it != cuts.end() && *it <= x0 + near; ++it) *it = x0;
+    for (const double x0 : extra)
+      for (size_t p = 0; p + 1 < pieces.size(); ++p)
+        if (std::fabs(pieces[p].b - x0) <= near && x0 > pieces[p].a && x0 < pieces[p + 1].b)
+          pieces[p].b = pieces[p + 1].a = x0;
+    return pieces;
+  }
+
+  // A row's signature: its sequence of pieces' signatures.
+  static uint64_t topology(const std::vector<quadrature::Piece>& pieces) {
+    uint64_t h = kFnvBasis, last = 0;
+    for (const quadrature::Piece& p : pieces)
+      if (p.sig != last || &p == pieces.data()) {
+        h = (h ^ p.sig) * kFnvPrime;
+        last = p.sig;
+      }
+    return h;
+  }
+
+  // Where to look in the rows near one: its pieces' ends and middles (a
+  // feature that vanishes between rows shrinks towards a point inside it).
+  std::vector<double> hints_of(const std::vector<quadrature::Piece>& pieces) const {
+    std::vector<double> h;
+    for (const quadrature::Piece& p : pieces) {
+      if (p.a > box_.lo.x) h.push_back(p.a);
+      h.push_back(0.5 * (p.a + p.b));
     }
-    integrate_pieces(
-        cuts, pieces_x_, allowance,
-        [&](const double* xs, int n, double* values, double* errors) {
+    return h;
+  }
+
+  struct Row {
+    double y;
+    uint64_t sig;
+    std::vector<double> hints;
+  };
+
+  // The integral over x of the integrand at one y, adaptive to `allowance`
+  // (per unit of y, so that the outer integral's share adds up). Returns
+  // the row's signature: its pieces after the first round of samples.
+  // With `structure_only` (the allowance ignored) that first round is all
+  // it does: what the search for the rows' edges asks.
+  Row inner(Caster& c, double y, const std::vector<double>& hints, const double* allowance, double* value,
+            double* error, bool structure_only = false) {
+    const int k = layout_.size();
+    const uint64_t rays_before = c.rays;
+    std::vector<quadrature::Edge> edges;
+    std::vector<quadrature::Piece> pieces = row_pieces(c, y, hints, &edges);
+    std::vector<double> biggest(k, 0.0), none(k, -1.0);
+    quadrature::PiecewiseIntegral integral(k, structure_only ? none.data() : allowance, 4000);
+    const quadrature::Stop why = integral.run(
+        std::move(pieces), 1e-13 * box_.size().x,
+        [&](const double* xs, int n, double* values, double* errors, uint64_t* sigs) {
           for (int i = 0; i < n; ++i) {
-            cast(c, xs[i], y, values + static_cast<size_t>(i) * k);
+            double* v = values + static_cast<size_t>(i) * k;
+            sigs[i] = cast(c, xs[i], y, v);
+            for (int q = 0; q < k; ++q) biggest[q] = std::max(biggest[q], std::fabs(v[q]));
             std::fill(errors + static_cast<size_t>(i) * k, errors + static_cast<size_t>(i + 1) * k, 0.0);
           }
         },
-        value, error);
+        [&](double x) { return signature(c, x, y); }, [&] { return budget(); }, value, error);
+    const Row row{y, topology(integral.first_pieces()), hints_of(integral.first_pieces())};
+    if (structure_only) {
+      structure_calls_ += 1;
+      return row;
+    }
+    inner_calls_ += 1;
+    note(why);
+    // Where an edge lies within its bracket is not known: the integrand
+    // may take either side's value there.
+    for (const quadrature::Edge& e : edges)
+      for (int q = 0; q < k; ++q) error[q] += (e.hi - e.lo) * biggest[q];
+    report(c.rays - rays_before);
+    return row;
   }
 
-  // A row's signature: what the rays of the first samples of that row see.
-  uint64_t row_signature(Caster& c, double y) {
-    uint64_t h = 1469598103934665603ull;
-    for (int i = 0; i <= 4 * pieces_x_; ++i)
-      h = (h ^ signature(c, box_.lo.x + box_.size().x * i / (4 * pieces_x_), y)) * 1099511628211ull;
-    return h;
+  Row row_structure(Caster& c, double y, const std::vector<double>& hints) {
+    const int k = layout_.size();
+    std::vector<double> v(k), e(k);
+    return inner(c, y, hints, nullptr, v.data(), e.data(), true);
+  }
+
+  // Roth's binary search across rows: narrows [lo, hi] (rows of different
+  // structure) down to eps, each row between sampled where both ends had
+  // their edges and pieces, so that a feature shrinking to nothing at the
+  // edge is followed there.
+  void find_row_edges(const Row& lo, const Row& hi, double eps, std::vector<std::pair<Row, Row>>& out) {
+    const double mid = 0.5 * (lo.y + hi.y);
+    if (hi.y - lo.y <= eps || !(mid > lo.y && mid < hi.y)) {
+      out.push_back({lo, hi});
+      return;
+    }
+    std::vector<double> hints = lo.hints;
+    hints.insert(hints.end(), hi.hints.begin(), hi.hints.end());
+    const Row m = row_structure(casters_.local(), mid, hints);
+    if (m.sig != lo.sig) find_row_edges(lo, m, eps, out);
+    if (m.sig != hi.sig) find_row_edges(m, hi, eps, out);
   }
 
   void outer(const double* allowance, double* value, double* error) {
     const int k = layout_.size();
     // The inner integrals get a tenth of the allowance, spread over y.
     std::vector<double> inner_allowance(k);
-    for (int c = 0; c < k; ++c) inner_allowance[c] = 0.1 * allowance[c] / box_.size().y;
-    // Edges across rows (faces parallel to x) break the outer integrand too.
-    std::vector<double> cuts = breakpoints(box_.lo.y, box_.hi.y, 4 * pieces_y_,
-                                           [&](double y) { return row_signature(casters_.local(), y); });
-    // The rows' integral kinks where a polyhedron's corner lies (a rotated
-    // block's footprint narrows there), which the rays along z do not see
-    // as a change: the corners' y are breakpoints too, while they are few.
-    // An edge the search found within 1e-9 of a corner is that corner's
-    // face: the corner's exact y replaces it (no sliver piece between).
+    for (int c = 0; c < k; ++c) inner_allowance[c] = allowance[c] < 0 ? -1 : 0.1 * allowance[c] / box_.size().y;
     corners_ = corners();
+    // Rows equally spaced, and a row through every corner: the rows'
+    // integral kinks where a polyhedron's corner lies (a rotated block's
+    // footprint narrows there), which the rays along z do not see as a change.
+    const int samples = 4 * pieces_y_;
+    std::vector<double> ys(samples + 1);
+    for (int i = 0; i <= samples; ++i) ys[i] = box_.lo.y + box_.size().y * i / samples;
+    ys.back() = box_.hi.y;
+    for (const Vec3& q : corners_) ys.push_back(q.y);
+    std::sort(ys.begin(), ys.end());
+    ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
+    const int n_rows = static_cast<int>(ys.size());
+    std::vector<Row> rows(n_rows);
+    tbb::parallel_for(0, n_rows, [&](int i) { rows[i] = row_structure(casters_.local(), ys[i], {}); });
+    // The edges between rows of different structure, each pair searched on its own.
+    const double eps = 1e-13 * box_.size().y;
+    std::vector<std::vector<std::pair<Row, Row>>> found(n_rows);
+    tbb::parallel_for(0, n_rows - 1, [&](int i) {
+      if (rows[i].sig != rows[i + 1].sig) find_row_edges(rows[i], rows[i + 1], eps, found[i]);
+    });
+    // The pieces between them, each with where its rows should look: the
+    // rows at its two ends and a row inside.
+    struct Hinted {
+      quadrature::Piece piece;
+      std::vector<double> hints;
+    };
+    std::vector<Hinted> table;
+    std::vector<quadrature::Edge> edges;
+    {
+      double at = box_.lo.y;
+      const Row* left = &rows[0];
+      auto close = [&](double b, const Row& right) {
+        if (!(b > at)) return;
+        std::vector<double> h = left->hints;
+        h.insert(h.end(), right.hints.begin(), right.hints.end());
+        // A sample row inside, if any.
+        auto it = std::upper_bound(ys.begin(), ys.end(), 0.5 * (at + b));
+        if (it != ys.begin() && *(it - 1) > at) {
+          const Row& inside = rows[static_cast<size_t>(it - 1 - ys.begin())];
+          h.insert(h.end(), inside.hints.begin(), inside.hints.end());
+        }
+        std::sort(h.begin(), h.end());
+        h.erase(std::unique(h.begin(), h.end()), h.end());
+        table.push_back({{at, b, left->sig}, std::move(h)});
+        at = b;
+      };
+      for (int i = 0; i < n_rows; ++i)
+        for (const auto& [lo, hi] : found[i]) {
+          close(0.5 * (lo.y + hi.y), lo);
+          left = &hi;
+          edges.push_back({lo.y, hi.y, lo.sig, hi.sig});
+        }
+      close(box_.hi.y, rows.back());
+    }
+    auto hints_at = [&](double y) -> const std::vector<double>& {
+      auto it = std::upper_bound(table.begin(), table.end(), y,
+                                 [](double v, const Hinted& h) { return v < h.piece.a; });
+      return (it == table.begin() ? it : it - 1)->hints;
+    };
+    std::vector<quadrature::Piece> pieces;
+    for (const Hinted& h : table) pieces.push_back(h.piece);
+    // A corner's y is a breakpoint: an edge found within 1e-9 of it is that
+    // corner's face, and the corner's exact y replaces it (no sliver between).
     const double near = 1e-9 * box_.size().y;
     for (const Vec3& q : corners_) {
-      auto it = std::lower_bound(cuts.begin(), cuts.end(), q.y);
-      if (it != cuts.end() && *it - q.y <= near)
-        *it = q.y;
-      else if (it != cuts.begin() && q.y - *(it - 1) <= near)
-        *(it - 1) = q.y;
-      else
-        cuts.insert(it, q.y);
+      auto it = std::find_if(pieces.begin(), pieces.end(), [&](const quadrature::Piece& p) { return q.y < p.b; });
+      if (it == pieces.end()) continue;
+      if (it->b - q.y <= near && it + 1 != pieces.end()) {
+        it->b = (it + 1)->a = q.y;
+      } else if (q.y - it->a <= near && it != pieces.begin()) {
+        it->a = (it - 1)->b = q.y;
+      } else if (q.y > it->a) {
+        const quadrature::Piece right{q.y, it->b, it->sig};
+        it->b = q.y;
+        pieces.insert(it + 1, right);
+      }
     }
-    integrate_pieces(
-        cuts, pieces_y_, allowance,
-        [&](const double* ys, int n, double* values, double* errors) {
-          if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) throw Error("interrupted");
+    if (std::getenv("MASS_DEBUG"))
+      for (const auto& p : pieces) fmt::print(stderr, "outer piece {:.9f} {:.9f} {:x}\n", p.a, p.b, p.sig);
+    std::vector<double> biggest(k, 0.0);
+    quadrature::PiecewiseIntegral integral(k, allowance, 1 << 20);
+    const quadrature::Stop why = integral.run(
+        std::move(pieces), eps,
+        [&](const double* ys_, int n, double* values, double* errors, uint64_t* row_sigs) {
           tbb::parallel_for(0, n, [&](int i) {
-            inner(casters_.local(), ys[i], inner_allowance.data(), values + static_cast<size_t>(i) * k,
-                  errors + static_cast<size_t>(i) * k);
+            row_sigs[i] = inner(casters_.local(), ys_[i], hints_at(ys_[i]), inner_allowance.data(),
+                                values + static_cast<size_t>(i) * k, errors + static_cast<size_t>(i) * k)
+                              .sig;
           });
-          report(n);
+          for (int i = 0; i < n; ++i)
+            for (int q = 0; q < k; ++q)
+              biggest[q] = std::max(biggest[q], std::fabs(values[static_cast<size_t>(i) * k + q]));
         },
+        [&](double y) { return row_structure(casters_.local(), y, hints_at(y)).sig; }, [&] { return budget(); },
         value, error);
+    note(why);
+    for (const quadrature::Edge& e : edges)
+      for (int q = 0; q < k; ++q) error[q] += (e.hi - e.lo) * biggest[q];
+    if (std::getenv("MASS_DEBUG")) {
+      fmt::print(stderr, "outer repairs {} stop {} rows {} structures {} rays {}\n", integral.repairs(), static_cast<int>(why), inner_calls_.load(), structure_calls_.load(), rays_so_far());
+      for (const auto& p : integral.live_pieces())
+        fmt::print(stderr, "final piece {:.9f} {:.9f} {:x}\n", p.a, p.b, p.sig);
+    }
   }
 
   // The source's corners strictly within the box, by y; none when there are
@@ -467,29 +510,53 @@ class MassIntegrator {
     return ys;
   }
 
+  // The relative error that rounding alone leaves, whatever the
+  // quadrature does: every segment's ends carry a few units in the last
+  // place of the coordinates' magnitude (the ray's origin moved into a
+  // primitive's frame and back), and every sample's x and y as much.
+  double rounding_floor(const std::vector<double>& v) const {
+    const double vol = std::max(std::fabs(v[0]), 1e-300);
+    const double segments = std::fabs(v[layout_.segments()]);  // ∫ (segments per ray) dx dy
+    return 16 * kEpsilon * magnitude_ * segments / vol + 8 * kEpsilon * magnitude_ / size_ + 64 * kEpsilon;
+  }
+
+  // The scale of each figure (volume and mass: themselves; first moments:
+  // mass × size; second moments: mass × size²).
+  std::vector<double> scales(const std::vector<double>& v) const {
+    const int k = layout_.size();
+    std::vector<double> s(k, 0.0);
+    const double vol = std::max(std::fabs(v[0]), 1e-300), mass = std::max(std::fabs(v[1]), 1e-300);
+    s[0] = vol;
+    s[1] = mass;
+    for (int c = 2; c <= 4; ++c) s[c] = mass * size_;
+    for (int c = 5; c <= 10; ++c) s[c] = mass * size_ * size_;
+    // Regions and overlaps: each to the tolerance of the whole.
+    for (int c = kMain; c < layout_.segments(); ++c)
+      s[c] = (c - kMain) % 2 == 1 && c < kMain + 2 * layout_.regions ? mass : vol;
+    return s;
+  }
+
   // A first look at the sizes of things: one Gauss–Kronrod cell per initial
-  // piece, no refinement. The allowance of each figure is tolerance × scale.
-  void coarse_scales(double* allowance) {
+  // piece, no refinement. The allowance of each figure is what the
+  // tolerance leaves once the rounding floor is taken off (no less than
+  // the floor itself: below it, refining gains nothing), with a tenth kept
+  // for the edges' brackets. Returns the floor.
+  double coarse_scales(double* allowance) {
     const int k = layout_.size();
     std::vector<double> v(k), e(k);
     fixed_grid(std::max(pieces_x_, pieces_y_) / 2 + 1, v.data(), e.data());
-    const double vol = std::max(std::fabs(v[0]), 1e-300), mass = std::max(std::fabs(v[1]), 1e-300);
-    const double tol = options_.tolerance;
-    allowance[0] = tol * vol;
-    allowance[1] = tol * mass;
-    for (int c = 2; c <= 4; ++c) allowance[c] = tol * mass * size_;
-    for (int c = 5; c <= 10; ++c) allowance[c] = tol * mass * size_ * size_;
-    // Regions and overlaps: each to the tolerance of the whole.
-    for (int c = kMain; c < k; ++c)
-      allowance[c] = tol * ((c - kMain) % 2 == 1 && c < kMain + 2 * layout_.regions ? mass : vol);
+    const double floor = rounding_floor(v);
+    const std::vector<double> s = scales(v);
+    for (int c = 0; c < layout_.segments(); ++c)
+      allowance[c] = 0.9 * std::max(options_.tolerance - floor, floor) * s[c];
+    allowance[layout_.segments()] = -1;  // counted, not refined for
+    return floor;
   }
 
   // N x N cells, each with the 15 x 15 tensor Gauss–Kronrod rule; the error
   // is the tensor rule's |K − G| in each direction.
   void fixed_grid(int n, double* value, double* error) {
     const int k = layout_.size();
-    std::fill(value, value + k, 0.0);
-    std::fill(error, error + k, 0.0);
     const double hx = box_.size().x / n, hy = box_.size().y / n;
     std::vector<double> rows(static_cast<size_t>(n) * 15 * 2 * k);
     // For each row of cells and each of its 15 y nodes: the x integral over
@@ -500,9 +567,7 @@ class MassIntegrator {
       gk_nodes(box_.lo.y + row * hy, box_.lo.y + (row + 1) * hy, ys);
       Caster& c = casters_.local();
       std::vector<double> f(15 * k), zero(15 * k, 0.0), cv(k), ce(k);
-      double* out_v = &rows[(static_cast<size_t>(job) * 2) * k];
-      double* out_e = out_v + k;
-      std::fill(out_v, out_v + 2 * k, 0.0);
+      std::vector<quadrature::Sum> sv(k), se(k);
       for (int col = 0; col < n; ++col) {
         double xs[15];
         const double x0 = box_.lo.x + col * hx;
@@ -510,12 +575,18 @@ class MassIntegrator {
         for (int i = 0; i < 15; ++i) cast(c, xs[i], ys[node], &f[static_cast<size_t>(i) * k]);
         gk_combine(x0, x0 + hx, k, f.data(), zero.data(), cv.data(), ce.data());
         for (int q = 0; q < k; ++q) {
-          out_v[q] += cv[q];
-          out_e[q] += ce[q];
+          sv[q].add(cv[q]);
+          se[q].add(ce[q]);
         }
+      }
+      double* out_v = &rows[(static_cast<size_t>(job) * 2) * k];
+      for (int q = 0; q < k; ++q) {
+        out_v[q] = sv[q].value();
+        out_v[k + q] = se[q].value();
       }
     });
     std::vector<double> f(15 * k), fe(15 * k), cv(k), ce(k);
+    std::vector<quadrature::Sum> sv(k), se(k);
     for (int row = 0; row < n; ++row) {
       for (int node = 0; node < 15; ++node) {
         const double* src = &rows[(static_cast<size_t>(row * 15 + node) * 2) * k];
@@ -525,32 +596,40 @@ class MassIntegrator {
       gk_combine(box_.lo.y + row * hy, box_.lo.y + (row + 1) * hy, k, f.data(), fe.data(), cv.data(),
                  ce.data());
       for (int q = 0; q < k; ++q) {
-        value[q] += cv[q];
-        error[q] += ce[q];
+        sv[q].add(cv[q]);
+        se[q].add(ce[q]);
       }
+    }
+    for (int q = 0; q < k; ++q) {
+      value[q] = sv[q].value();
+      error[q] = se[q].value();
     }
   }
 
-  void report(int n) {
+  void report(uint64_t rays) {
     if (!options_.progress) return;
-    done_ += n;
+    done_ += rays;
     std::unique_lock lock(progress_mutex_, std::try_to_lock);
     // The total is not known in advance: show progress towards a typical count.
-    if (lock.owns_lock()) options_.progress(std::min(0.99, done_ / (done_ + 2000.0)));
+    if (lock.owns_lock()) options_.progress(std::min(0.99, done_ / (done_ + 2e6)));
   }
 
-  MassProperties assemble(const std::vector<double>& v, const std::vector<double>& e) const;
+  MassProperties assemble(const std::vector<double>& v, const std::vector<double>& e, double floor_rel) const;
 
   const MassSource& src_;
   const MassOptions& options_;
   Box box_;
   Vec3 center_;
-  double size_ = 0;
+  double size_ = 0, magnitude_ = 0;
   Layout layout_;
-  std::vector<Vec3> corners_;   // corners(), set by outer()
+  std::vector<Vec3> corners_;  // corners(), set by outer()
   int pieces_x_ = 4, pieces_y_ = 8;
   tbb::enumerable_thread_specific<Caster> casters_;
-  std::atomic<int> done_{0};
+  std::chrono::steady_clock::time_point start_;
+  std::atomic<int> stop_{0};
+  std::atomic<int> inner_calls_{0}, structure_calls_{0};
+  std::atomic<bool> floor_hit_{false};
+  std::atomic<double> done_{0};
   std::mutex progress_mutex_;
 };
 
@@ -604,11 +683,13 @@ Matrix3 inertia_from_moments(const Matrix3& s) {
   return i;
 }
 
-MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std::vector<double>& err) const {
-  // The enclosures are padded by a relative 1e-9 (src/math/box.cpp), which
-  // the quadrature cannot see: no estimate is smaller than that.
+MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std::vector<double>& err,
+                                        double floor_rel) const {
+  // What rounding leaves is part of every figure's error.
+  const std::vector<double> scale = scales(v);
   std::vector<double> e = err;
-  for (size_t c = 0; c < e.size(); ++c) e[c] = std::max(e[c], 1e-8 * std::fabs(v[c]));
+  if (options_.resolution == 0)
+    for (int c = 0; c < layout_.segments(); ++c) e[c] += floor_rel * scale[c];
   MassProperties r;
   r.volume = {v[0], e[0]};
   r.mass = {v[1], e[1]};
@@ -634,6 +715,23 @@ MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std:
   for (int g = 0; g < layout_.regions; ++g)
     r.regions.push_back(
         {src_.regions[g], {v[kMain + 2 * g], e[kMain + 2 * g]}, {v[kMain + 2 * g + 1], e[kMain + 2 * g + 1]}});
+  if (options_.resolution == 0) {
+    // The largest error against its figure's scale: the volume, the mass,
+    // the model's size for the centroid, mass × size² for the inertia.
+    double reached = std::max(e[0] / scale[0], e[1] / scale[1]);
+    for (int i = 0; i < 3; ++i) reached = std::max(reached, r.centroid[i].error / size_);
+    for (int c = 5; c < layout_.segments(); ++c) reached = std::max(reached, e[c] / scale[c]);
+    r.adaptive = true;
+    r.tolerance = options_.tolerance;
+    r.tolerance_reached = reached;
+    r.converged = reached <= options_.tolerance;
+    if (!r.converged) {
+      const auto why = static_cast<quadrature::Stop>(stop_.load());
+      r.reason = why == quadrature::Stop::kRayBudget    ? "ray_budget"
+                 : why == quadrature::Stop::kTimeBudget ? "time_budget"
+                                                        : "precision_floor";
+    }
+  }
   for (size_t p = 0; p < layout_.pairs.size(); ++p) {
     const double vol = v[kMain + 2 * layout_.regions + p];
     // Below the error of the volume itself, an overlap is not resolved.
