@@ -2,6 +2,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdint>
+
 #include <nlohmann/json.hpp>
 #include <raycast/mass.hpp>
 
@@ -16,8 +19,12 @@ struct MassCliOptions {
   int resolution = 0;
   double tolerance = 0;
   int threads = 0;
-  bool json = false, quiet = false;
+  double max_seconds = 0;
+  int64_t max_rays = 0;
+  bool json = false, quiet = false, strict = false;
 };
+
+void print_mass(const MassProperties& m, bool json);
 
 nlohmann::json matrix_json(const Matrix3& m) {
   return {{m[0][0], m[0][1], m[0][2]}, {m[1][0], m[1][1], m[1][2]}, {m[2][0], m[2][1], m[2][2]}};
@@ -25,22 +32,44 @@ nlohmann::json matrix_json(const Matrix3& m) {
 
 void run_mass(const MassCliOptions& opt) {
   if (opt.resolution != 0 && opt.tolerance != 0)
-    throw UsageError("give --resolution or --tolerance, not both");
-  if (opt.resolution < 0 || opt.resolution > 100000) throw UsageError("--resolution: expected 1 to 100000");
+    throw UsageError("mass: give --resolution or --tolerance, not both");
+  if (opt.resolution < 0 || opt.resolution > 100000) throw UsageError("mass: --resolution: expected 1 to 100000");
   if (opt.tolerance != 0 && !(opt.tolerance >= 1e-12 && opt.tolerance < 1))
-    throw UsageError("--tolerance: expected a relative error between 1e-12 and 1");
-  if (opt.threads < 0) throw UsageError("--threads: expected a positive count");
+    throw UsageError("mass: --tolerance: expected a relative error between 1e-12 and 1");
+  if (opt.threads < 0) throw UsageError("mass: --threads: expected a positive count");
+  if (!(opt.max_seconds >= 0 && std::isfinite(opt.max_seconds)))
+    throw UsageError("mass: --max-seconds: expected a positive number of seconds");
+  if (opt.max_rays < 0) throw UsageError("mass: --max-rays: expected a positive count");
+  if (opt.resolution != 0 && (opt.max_seconds > 0 || opt.max_rays > 0))
+    throw UsageError("mass: --max-seconds and --max-rays budget the adaptive integral, not --resolution");
   MassOptions mo;
   mo.resolution = opt.resolution;
   if (opt.tolerance != 0) mo.tolerance = opt.tolerance;
   mo.threads = opt.threads;
+  mo.max_seconds = opt.max_seconds;
+  mo.max_rays = static_cast<uint64_t>(opt.max_rays);
   mo.cancel = &g_interrupted;
   const bool bar = !opt.quiet && !opt.json && isatty(2);
   if (bar) mo.progress = [](double f) { fmt::print(stderr, "\rweighing... {:3.0f}%", f * 100); };
   const Scene scene = load_scene(opt.scene);
   const MassProperties m = mass_properties(scene, mo);
   if (bar) fmt::print(stderr, "\r{:<20}\r", "");
-  if (opt.json) {
+  print_mass(m, opt.json);
+  if (m.adaptive && !m.converged) {
+    const std::string what = fmt::format(
+        "mass: the tolerance {:g} was not reached: the largest error is {:.2g} of its figure ({})", m.tolerance,
+        m.tolerance_reached,
+        m.reason == "ray_budget"    ? "ray_budget: --max-rays ran out"
+        : m.reason == "time_budget" ? "time_budget: --max-seconds ran out"
+                                    : "precision_floor: rounding at this model's size and distance from the "
+                                      "origin, or an integrand no finer sampling resolves");
+    if (opt.strict) throw Error(what);
+    fmt::print(stderr, "raycast: warning: {}\n", what);
+  }
+}
+
+void print_mass(const MassProperties& m, bool json) {
+  if (json) {
     nlohmann::json j;
     j["volume"] = {{"value", m.volume.value}, {"error", m.volume.error}};
     j["mass"] = {{"value", m.mass.value}, {"error", m.mass.error}};
@@ -57,6 +86,12 @@ void run_mass(const MassCliOptions& opt) {
     j["overlaps"] = nlohmann::json::array();
     for (const Overlap& o : m.overlaps)
       j["overlaps"].push_back({{"a", o.a}, {"b", o.b}, {"volume", o.volume}});
+    if (m.adaptive) {
+      j["converged"] = m.converged;
+      j["tolerance"] = m.tolerance;
+      j["tolerance_reached"] = m.tolerance_reached;
+      if (!m.converged) j["reason"] = m.reason;
+    }
     j["rays"] = m.rays;
     j["seconds"] = m.seconds;
     fmt::print("{}\n", j.dump(2));
@@ -83,6 +118,12 @@ void run_mass(const MassCliOptions& opt) {
   }
   for (const Overlap& o : m.overlaps)
     fmt::print("overlap   {} and {}: volume {:.6g} (counted in both regions' mass)\n", o.a, o.b, o.volume);
+  if (m.adaptive) {
+    fmt::print("converged {}\n", m.converged ? "true" : "false");
+    fmt::print("tolerance {:g}\n", m.tolerance);
+    fmt::print("tolerance_reached {:.2g}\n", m.tolerance_reached);
+    if (!m.converged) fmt::print("reason    {}\n", m.reason);
+  }
   fmt::print("{} rays in {:.3f} s\n", m.rays, m.seconds);
 }
 
@@ -96,6 +137,12 @@ void add_mass_command(CLI::App& app) {
   cmd->add_option("--tolerance", opt->tolerance,
                   "Refine until every figure's relative error is below this (default 1e-6)");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
+  cmd->add_option("--max-seconds", opt->max_seconds,
+                  "Stop refining after this many seconds and report the best estimate so far, with its error");
+  cmd->add_option("--max-rays", opt->max_rays,
+                  "Stop refining after this many rays and report the best estimate so far, with its error");
+  cmd->add_flag("--strict,--hardwarnings", opt->strict,
+                "A tolerance not reached is an error (exit 1, the figures still printed)");
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->add_flag("--quiet", opt->quiet, "No progress indicator");
   cmd->callback([opt] { run_mass(*opt); });

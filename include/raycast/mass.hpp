@@ -31,6 +31,10 @@ struct MassOptions {
   int threads = 0;  // 0: all cores
   /// Called with the finished fraction now and then, from one thread at a time.
   std::function<void(double)> progress;
+  /// Budgets (0: none): past this many seconds or rays the refinement
+  /// stops and the best estimate so far is returned, with its error.
+  double max_seconds = 0;
+  uint64_t max_rays = 0;
   /// When set and it becomes true, the integration stops soon and throws
   /// raycast::Error("interrupted").
   const std::atomic<bool>* cancel = nullptr;
@@ -61,6 +65,17 @@ struct MassProperties {
   std::vector<Overlap> overlaps;
   uint64_t rays = 0;
   double seconds = 0;
+  /// Adaptive runs (resolution 0) only: whether every figure's error came
+  /// within the tolerance asked; the largest error relative to its figure's
+  /// scale (volume and mass: themselves; centroid: the model's size;
+  /// inertia: mass × size²); and when not converged why: "ray_budget",
+  /// "time_budget" or "precision_floor" (the rounding of coordinates this
+  /// far from the origin, or an integrand no finer sampling resolves).
+  bool adaptive = false;
+  bool converged = false;
+  double tolerance = 0;
+  double tolerance_reached = 0;
+  std::string reason;
 };
 
 /// Integrates density-weighted moments over the solid with rays parallel

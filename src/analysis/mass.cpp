@@ -84,6 +84,7 @@ struct Layout {
 
 // Per-thread working memory: the pieces of one ray, and its ray count.
 struct Caster {
+  double density = 0;  // the largest seen
   std::vector<MassSegment> segments;
   std::vector<std::vector<const MassSegment*>> by_region;
   uint64_t rays = 0;
@@ -182,6 +183,7 @@ class MassIntegrator {
     uint64_t h = kFnvBasis, n = 0;
     for (const MassSegment& seg : c.segments) {
       const double len = seg.z_out - seg.z_in, rho = seg.density;
+      c.density = std::max(c.density, std::fabs(rho));
       if (seg.region >= 0) {
         if (seg.region >= layout_.regions) continue;
         v[kMain + 2 * seg.region] += len;
@@ -287,7 +289,7 @@ class MassIntegrator {
     std::vector<uint64_t> sigs(xs.size());
     for (size_t i = 0; i < xs.size(); ++i) sigs[i] = signature(c, xs[i], y);
     const quadrature::Probe probe = [&](double x) { return signature(c, x, y); };
-    std::vector<quadrature::Piece> pieces = pieces_between(xs, sigs, 1e-13 * box_.size().x, probe, edges);
+    std::vector<quadrature::Piece> pieces = pieces_between(xs, sigs, eps_x_, probe, edges);
     // An edge found within 1e-9 of a corner's x is a face through it: exact there.
     const double near = 1e-9 * box_.size().x;
     for (const double x0 : extra)
@@ -338,8 +340,9 @@ class MassIntegrator {
     std::vector<quadrature::Piece> pieces = row_pieces(c, y, hints, &edges);
     std::vector<double> biggest(k, 0.0), none(k, -1.0);
     quadrature::PiecewiseIntegral integral(k, structure_only ? none.data() : allowance, 4000);
+    integral.set_negligible(eps_x_, bound_.data());
     const quadrature::Stop why = integral.run(
-        std::move(pieces), 1e-13 * box_.size().x,
+        std::move(pieces), eps_x_,
         [&](const double* xs, int n, double* values, double* errors, uint64_t* sigs) {
           for (int i = 0; i < n; ++i) {
             double* v = values + static_cast<size_t>(i) * k;
@@ -352,6 +355,7 @@ class MassIntegrator {
     const Row row{y, topology(integral.first_pieces()), hints_of(integral.first_pieces())};
     if (structure_only) {
       structure_calls_ += 1;
+      structure_rays_ += c.rays - rays_before;
       return row;
     }
     inner_calls_ += 1;
@@ -360,6 +364,10 @@ class MassIntegrator {
     // may take either side's value there.
     for (const quadrature::Edge& e : edges)
       for (int q = 0; q < k; ++q) error[q] += (e.hi - e.lo) * biggest[q];
+    if (std::getenv("MASS_DEBUG") && c.rays - rays_before > 1500) {
+      fmt::print(stderr, "row {:.9f}: rays {} repairs {} stop {} pieces {} value {:.12g} err {:.3g}\n", y, c.rays - rays_before, integral.repairs(), static_cast<int>(why), integral.live_pieces().size(), value[0], error[0]);
+      for (const auto& p : integral.live_pieces()) fmt::print(stderr, "   piece {:.12f} {:.12f} {:x}\n", p.a, p.b, p.sig);
+    }
     report(c.rays - rays_before);
     return row;
   }
@@ -370,11 +378,24 @@ class MassIntegrator {
     return inner(c, y, hints, nullptr, v.data(), e.data(), true);
   }
 
+  // Where `row`'s pieces would be at y, carried on from `before` (a row of
+  // the same structure farther away) in proportion: exact for straight
+  // edges and for the chords' middles of an ellipse, close for any smooth
+  // outline. Nothing when the two rows do not pair up.
+  static void extrapolate(const Row* before, const Row& row, double y, std::vector<double>& out) {
+    if (!before || before->hints.size() != row.hints.size() || before->y == row.y) return;
+    const double t = (y - row.y) / (row.y - before->y);
+    for (size_t i = 0; i < row.hints.size(); ++i) out.push_back(row.hints[i] + t * (row.hints[i] - before->hints[i]));
+  }
+
   // Roth's binary search across rows: narrows [lo, hi] (rows of different
-  // structure) down to eps, each row between sampled where both ends had
-  // their edges and pieces, so that a feature shrinking to nothing at the
-  // edge is followed there.
-  void find_row_edges(const Row& lo, const Row& hi, double eps, std::vector<std::pair<Row, Row>>& out) {
+  // structure) down to eps. Each row between is sampled where both ends
+  // had their edges and pieces, and where those would be, carried on from
+  // the rows before them (lo_before, hi_before: the same structure as lo,
+  // hi, farther out), so that a feature shrinking to nothing at the edge is
+  // followed there even as it drifts sideways.
+  void find_row_edges(const Row& lo, const Row& hi, const Row* lo_before, const Row* hi_before, double eps,
+                      std::vector<std::pair<Row, Row>>& out) {
     const double mid = 0.5 * (lo.y + hi.y);
     if (hi.y - lo.y <= eps || !(mid > lo.y && mid < hi.y)) {
       out.push_back({lo, hi});
@@ -382,9 +403,12 @@ class MassIntegrator {
     }
     std::vector<double> hints = lo.hints;
     hints.insert(hints.end(), hi.hints.begin(), hi.hints.end());
+    extrapolate(lo_before, lo, mid, hints);
+    extrapolate(hi_before, hi, mid, hints);
     const Row m = row_structure(casters_.local(), mid, hints);
-    if (m.sig != lo.sig) find_row_edges(lo, m, eps, out);
-    if (m.sig != hi.sig) find_row_edges(m, hi, eps, out);
+    if (std::getenv("MASS_DEBUG2")) fmt::print(stderr, "probe {:.12f} [{:.12f} {:x}, {:.12f} {:x}] -> {:x}, {} hints, {} own\n", mid, lo.y, lo.sig, hi.y, hi.sig, m.sig, hints.size(), m.hints.size());
+    if (m.sig != lo.sig) find_row_edges(lo, m, lo_before, m.sig == hi.sig ? &hi : nullptr, eps, out);
+    if (m.sig != hi.sig) find_row_edges(m, hi, m.sig == lo.sig ? &lo : nullptr, hi_before, eps, out);
   }
 
   void outer(const double* allowance, double* value, double* error) {
@@ -393,6 +417,22 @@ class MassIntegrator {
     std::vector<double> inner_allowance(k);
     for (int c = 0; c < k; ++c) inner_allowance[c] = allowance[c] < 0 ? -1 : 0.1 * allowance[c] / box_.size().y;
     corners_ = corners();
+    // How closely to locate edges: a bracket costs its width times the
+    // largest integrand (the ray's length through the box, the row's
+    // width times that) in the error; a thousandth of the allowance each,
+    // and no closer than 1e-13 of the line.
+    eps_x_ = std::max(1e-13 * box_.size().x, 1e-3 * inner_allowance[0] / box_.size().z);
+    // A bound on each component of a ray's integrand: the box's height
+    // times the densest material seen times the moment's lever arms.
+    const double half = 0.5 * std::sqrt(dot(box_.size(), box_.size()));
+    const double l = box_.size().z * std::max(density_, 1e-300);
+    bound_.assign(k, 0);
+    bound_[0] = box_.size().z;
+    bound_[1] = l;
+    for (int c = 2; c <= 4; ++c) bound_[c] = l * half;
+    for (int c = 5; c <= 10; ++c) bound_[c] = l * half * half;
+    for (int c = kMain; c < layout_.segments(); ++c) bound_[c] = l + box_.size().z;
+    eps_y_ = std::max(1e-13 * box_.size().y, 1e-3 * allowance[0] / (box_.size().x * box_.size().z));
     // Rows equally spaced, and a row through every corner: the rows'
     // integral kinks where a polyhedron's corner lies (a rotated block's
     // footprint narrows there), which the rays along z do not see as a change.
@@ -406,50 +446,92 @@ class MassIntegrator {
     const int n_rows = static_cast<int>(ys.size());
     std::vector<Row> rows(n_rows);
     tbb::parallel_for(0, n_rows, [&](int i) { rows[i] = row_structure(casters_.local(), ys[i], {}); });
+    // A piece narrower than the samples' spacing (near the end of the
+    // footprint, where a chord shrinks to a point) is missed by a row on
+    // its own: a row next to one of another structure is sampled again
+    // where its neighbours had pieces, and where those would be, carried on
+    // from the rows beyond, until nothing changes.
+    for (int pass = 0; pass < 16; ++pass) {
+      const std::vector<Row> before = rows;
+      std::atomic<bool> changed{false};
+      tbb::parallel_for(0, n_rows, [&](int i) {
+        const bool left = i > 0 && before[i - 1].sig != before[i].sig;
+        const bool right = i + 1 < n_rows && before[i + 1].sig != before[i].sig;
+        if (!left && !right) return;
+        std::vector<double> hints = before[i].hints;
+        if (i > 0) {
+          hints.insert(hints.end(), before[i - 1].hints.begin(), before[i - 1].hints.end());
+          if (i > 1 && before[i - 2].sig == before[i - 1].sig) extrapolate(&before[i - 2], before[i - 1], ys[i], hints);
+        }
+        if (i + 1 < n_rows) {
+          hints.insert(hints.end(), before[i + 1].hints.begin(), before[i + 1].hints.end());
+          if (i + 2 < n_rows && before[i + 2].sig == before[i + 1].sig)
+            extrapolate(&before[i + 2], before[i + 1], ys[i], hints);
+        }
+        Row again = row_structure(casters_.local(), ys[i], hints);
+        if (again.sig != before[i].sig) {
+          rows[i] = std::move(again);
+          changed = true;
+        }
+      });
+      if (!changed) break;
+    }
     // The edges between rows of different structure, each pair searched on its own.
-    const double eps = 1e-13 * box_.size().y;
+    const double eps = eps_y_;
     std::vector<std::vector<std::pair<Row, Row>>> found(n_rows);
     tbb::parallel_for(0, n_rows - 1, [&](int i) {
-      if (rows[i].sig != rows[i + 1].sig) find_row_edges(rows[i], rows[i + 1], eps, found[i]);
+      if (rows[i].sig == rows[i + 1].sig) return;
+      const Row* before = i > 0 && rows[i - 1].sig == rows[i].sig ? &rows[i - 1] : nullptr;
+      const Row* after = i + 2 < n_rows && rows[i + 2].sig == rows[i + 1].sig ? &rows[i + 2] : nullptr;
+      find_row_edges(rows[i], rows[i + 1], before, after, eps, found[i]);
     });
-    // The pieces between them, each with where its rows should look: the
-    // rows at its two ends and a row inside.
+    // The pieces between them, each with the rows known in it: the rows at
+    // its two ends (within eps of its edges) and the sample rows inside.
     struct Hinted {
       quadrature::Piece piece;
-      std::vector<double> hints;
+      std::vector<const Row*> rows;  // by y
     };
     std::vector<Hinted> table;
     std::vector<quadrature::Edge> edges;
     {
       double at = box_.lo.y;
-      const Row* left = &rows[0];
+      std::vector<const Row*> known{&rows[0]};
       auto close = [&](double b, const Row& right) {
-        if (!(b > at)) return;
-        std::vector<double> h = left->hints;
-        h.insert(h.end(), right.hints.begin(), right.hints.end());
-        // A sample row inside, if any.
-        auto it = std::upper_bound(ys.begin(), ys.end(), 0.5 * (at + b));
-        if (it != ys.begin() && *(it - 1) > at) {
-          const Row& inside = rows[static_cast<size_t>(it - 1 - ys.begin())];
-          h.insert(h.end(), inside.hints.begin(), inside.hints.end());
-        }
-        std::sort(h.begin(), h.end());
-        h.erase(std::unique(h.begin(), h.end()), h.end());
-        table.push_back({{at, b, left->sig}, std::move(h)});
+        if (right.y != known.back()->y) known.push_back(&right);
+        if (b > at) table.push_back({{at, b, known.front()->sig}, known});
         at = b;
       };
-      for (int i = 0; i < n_rows; ++i)
+      for (int i = 0; i < n_rows; ++i) {
+        if (i > 0 && rows[i].sig == known.back()->sig && rows[i].y > known.back()->y) known.push_back(&rows[i]);
         for (const auto& [lo, hi] : found[i]) {
           close(0.5 * (lo.y + hi.y), lo);
-          left = &hi;
+          known = {&hi};
           edges.push_back({lo.y, hi.y, lo.sig, hi.sig});
         }
+      }
       close(box_.hi.y, rows.back());
     }
-    auto hints_at = [&](double y) -> const std::vector<double>& {
+    // Where a row at y should look: the known rows' pieces on either side,
+    // and, where those rows have as many pieces, their ends and middles
+    // moved in proportion to y (exact for a polygon's edges, and close to
+    // a curved outline's), so that a piece that narrows towards an end of
+    // the y piece is still sampled.
+    auto hints_at = [&](double y) {
       auto it = std::upper_bound(table.begin(), table.end(), y,
                                  [](double v, const Hinted& h) { return v < h.piece.a; });
-      return (it == table.begin() ? it : it - 1)->hints;
+      const Hinted& h = *(it == table.begin() ? it : it - 1);
+      auto r = std::upper_bound(h.rows.begin(), h.rows.end(), y, [](double v, const Row* row) { return v < row->y; });
+      const Row* lo = r == h.rows.begin() ? *r : *(r - 1);
+      const Row* hi = r == h.rows.end() ? *(r - 1) : *r;
+      std::vector<double> out = lo->hints;
+      out.insert(out.end(), hi->hints.begin(), hi->hints.end());
+      if (lo != hi && lo->hints.size() == hi->hints.size()) {
+        const double t = (y - lo->y) / (hi->y - lo->y);
+        for (size_t i = 0; i < lo->hints.size(); ++i) out.push_back(lo->hints[i] + t * (hi->hints[i] - lo->hints[i]));
+      }
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+      return out;
     };
     std::vector<quadrature::Piece> pieces;
     for (const Hinted& h : table) pieces.push_back(h.piece);
@@ -473,6 +555,9 @@ class MassIntegrator {
       for (const auto& p : pieces) fmt::print(stderr, "outer piece {:.9f} {:.9f} {:x}\n", p.a, p.b, p.sig);
     std::vector<double> biggest(k, 0.0);
     quadrature::PiecewiseIntegral integral(k, allowance, 1 << 20);
+    std::vector<double> row_bound(k);
+    for (int c = 0; c < k; ++c) row_bound[c] = bound_[c] * box_.size().x;
+    integral.set_negligible(eps_y_, row_bound.data());
     const quadrature::Stop why = integral.run(
         std::move(pieces), eps,
         [&](const double* ys_, int n, double* values, double* errors, uint64_t* row_sigs) {
@@ -491,9 +576,11 @@ class MassIntegrator {
     for (const quadrature::Edge& e : edges)
       for (int q = 0; q < k; ++q) error[q] += (e.hi - e.lo) * biggest[q];
     if (std::getenv("MASS_DEBUG")) {
-      fmt::print(stderr, "outer repairs {} stop {} rows {} structures {} rays {}\n", integral.repairs(), static_cast<int>(why), inner_calls_.load(), structure_calls_.load(), rays_so_far());
+      fmt::print(stderr, "outer repairs {} stop {} rows {} structures {} ({} rays) rays {}\n", integral.repairs(), static_cast<int>(why), inner_calls_.load(), structure_calls_.load(), structure_rays_.load(), rays_so_far());
+      const auto vals = integral.piece_values(0);
+      size_t i = 0;
       for (const auto& p : integral.live_pieces())
-        fmt::print(stderr, "final piece {:.9f} {:.9f} {:x}\n", p.a, p.b, p.sig);
+        fmt::print(stderr, "final piece {:.9f} {:.9f} {:x} {:.12g}\n", p.a, p.b, p.sig, vals[i++]);
     }
   }
 
@@ -517,7 +604,7 @@ class MassIntegrator {
   double rounding_floor(const std::vector<double>& v) const {
     const double vol = std::max(std::fabs(v[0]), 1e-300);
     const double segments = std::fabs(v[layout_.segments()]);  // ∫ (segments per ray) dx dy
-    return 16 * kEpsilon * magnitude_ * segments / vol + 8 * kEpsilon * magnitude_ / size_ + 64 * kEpsilon;
+    return 4 * kEpsilon * magnitude_ * segments / vol + 4 * kEpsilon * magnitude_ / size_ + 64 * kEpsilon;
   }
 
   // The scale of each figure (volume and mass: themselves; first moments:
@@ -547,6 +634,7 @@ class MassIntegrator {
     fixed_grid(std::max(pieces_x_, pieces_y_) / 2 + 1, v.data(), e.data());
     const double floor = rounding_floor(v);
     const std::vector<double> s = scales(v);
+    for (const Caster& c : casters_) density_ = std::max(density_, c.density);
     for (int c = 0; c < layout_.segments(); ++c)
       allowance[c] = 0.9 * std::max(options_.tolerance - floor, floor) * s[c];
     allowance[layout_.segments()] = -1;  // counted, not refined for
@@ -624,10 +712,14 @@ class MassIntegrator {
   Layout layout_;
   std::vector<Vec3> corners_;  // corners(), set by outer()
   int pieces_x_ = 4, pieces_y_ = 8;
+  double eps_x_ = 0, eps_y_ = 0;  // set by outer()
+  std::vector<double> bound_;     // set by outer()
+  double density_ = 1;            // the largest density seen by coarse_scales()
   tbb::enumerable_thread_specific<Caster> casters_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<int> stop_{0};
   std::atomic<int> inner_calls_{0}, structure_calls_{0};
+  std::atomic<uint64_t> structure_rays_{0};
   std::atomic<bool> floor_hit_{false};
   std::atomic<double> done_{0};
   std::mutex progress_mutex_;

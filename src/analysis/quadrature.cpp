@@ -149,7 +149,7 @@ bool PiecewiseIntegral::repair(double eps, const Probe& probe, std::vector<Inter
     for (const Piece& q : pieces_between(xs, sigs, eps, probe)) {
       pieces_.push_back(q);
       dead_.push_back(0);
-      fresh.push_back({static_cast<int>(pieces_.size()) - 1, 0.0, 1.0, 0, 0, 0});
+      if (q.b - q.a > std::max(2 * eps, negligible_)) fresh.push_back({static_cast<int>(pieces_.size()) - 1, 0.0, 1.0, 0, 0, 0});
     }
   }
   std::erase_if(intervals_, [&](const Interval& iv) { return dead_[iv.piece] != 0; });
@@ -162,6 +162,21 @@ std::vector<Piece> PiecewiseIntegral::live_pieces() const {
     if (!dead_[p]) live.push_back(pieces_[p]);
   std::sort(live.begin(), live.end(), [](const Piece& a, const Piece& b) { return a.a < b.a; });
   return live;
+}
+
+std::vector<double> PiecewiseIntegral::piece_values(int c) const {
+  std::vector<std::pair<double, double>> by_a;
+  for (size_t p = 0; p < pieces_.size(); ++p) {
+    if (dead_[p]) continue;
+    double sum = 0;
+    for (const Interval& iv : intervals_)
+      if (iv.piece == static_cast<int>(p)) sum += store_[iv.offset + c];
+    by_a.push_back({pieces_[p].a, sum});
+  }
+  std::sort(by_a.begin(), by_a.end());
+  std::vector<double> out;
+  for (const auto& [a, v] : by_a) out.push_back(v);
+  return out;
 }
 
 Stop PiecewiseIntegral::run(std::vector<Piece> pieces, double eps, const Sampler& sample, const Probe& probe,
@@ -177,7 +192,7 @@ Stop PiecewiseIntegral::run(std::vector<Piece> pieces, double eps, const Sampler
   // A sliver no wider than the edges' brackets is theirs: the caller
   // counts it in their error.
   for (size_t p = 0; p < pieces_.size(); ++p)
-    if (pieces_[p].b - pieces_[p].a > 2 * eps) fresh.push_back({static_cast<int>(p), 0.0, 1.0, 0, 0, 0});
+    if (pieces_[p].b - pieces_[p].a > std::max(2 * eps, negligible_)) fresh.push_back({static_cast<int>(p), 0.0, 1.0, 0, 0, 0});
   auto round = [&] {
     evaluate(fresh, sample);
     while (repair(eps, probe, fresh)) evaluate(fresh, sample);
@@ -200,6 +215,13 @@ Stop PiecewiseIntegral::run(std::vector<Piece> pieces, double eps, const Sampler
       value[c] = total[c].value();
       error[c] = total_err[c].value();
     }
+    // The negligible pieces, at their bound.
+    if (!bound_.empty())
+      for (size_t p = 0; p < pieces_.size(); ++p) {
+        const double w = pieces_[p].b - pieces_[p].a;
+        if (!dead_[p] && w > 2 * eps && w <= negligible_)
+          for (int c = 0; c < k_; ++c) error[c] += w * bound_[c];
+      }
     return why;
   };
   if (!fresh.empty()) round();

@@ -78,6 +78,15 @@ class PiecewiseIntegral {
   PiecewiseIntegral(int k, const double* allowance, int max_intervals)
       : k_(k), allowance_(allowance, allowance + k), max_intervals_(max_intervals) {}
 
+  /// Pieces no wider than `width` are not integrated, searched or split:
+  /// each adds its width × bound[c] (a bound on the integrand) to the
+  /// error instead. For the slivers where edges crowd (a cone's apex, a
+  /// tangent row): their structure cannot change the integral.
+  void set_negligible(double width, const double* bound) {
+    negligible_ = width;
+    bound_.assign(bound, bound + k_);
+  }
+
   /// Integrates over the pieces; value and error get k components each.
   /// Returns why it stopped early, or kNone when within the allowance.
   Stop run(std::vector<Piece> pieces, double eps, const Sampler& sample, const Probe& probe,
@@ -90,6 +99,8 @@ class PiecewiseIntegral {
   /// the splits those samples called for): what the line looks like, the
   /// same whatever the allowance.
   const std::vector<Piece>& first_pieces() const { return first_pieces_; }
+  /// Component c of the integral over each live piece, in the order of live_pieces() (for debugging).
+  std::vector<double> piece_values(int c) const;
   /// How many pieces were searched again because a sample saw a hidden edge.
   int repairs() const { return repairs_; }
 
@@ -115,6 +126,8 @@ class PiecewiseIntegral {
   std::vector<double> store_, nodes_, xs_, values_, errors_;
   std::vector<uint64_t> sigs_, node_sigs_;
   int repairs_ = 0;
+  double negligible_ = 0;
+  std::vector<double> bound_;
 };
 
 }  // namespace raycast::quadrature

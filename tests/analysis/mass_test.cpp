@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <random>
 #include <raycast/mass.hpp>
+#include <string>
 
 namespace raycast {
 namespace {
@@ -131,9 +134,12 @@ TEST_P(MassClosedForms, TwoMaterialsWithDensities) {
   EXPECT_TRUE(m.overlaps.empty());
 }
 
-INSTANTIATE_TEST_SUITE_P(DefaultAndTight, MassClosedForms, ::testing::Values(Case{0, 1e-4}, Case{1e-6, 1e-6}),
+INSTANTIATE_TEST_SUITE_P(DefaultAndTight, MassClosedForms,
+                         ::testing::Values(Case{0, 1e-4}, Case{1e-6, 1e-6}, Case{1e-10, 1e-10}),
                          [](const ::testing::TestParamInfo<Case>& p) {
-                           return p.param.tolerance == 0 ? "Default" : "Tolerance1e6";
+                           return p.param.tolerance == 0      ? std::string("Default")
+                                  : p.param.tolerance == 1e-6 ? std::string("Tolerance1e6")
+                                                              : std::string("Tolerance1e10");
                          });
 
 TEST(Mass, OverlapsAreReportedWithTheirPair) {
@@ -234,6 +240,151 @@ TEST(MassSource, AnalyticBallThroughTheGenericEntryPoint) {
   expect_estimate(m.mass, 2.5 * v, 1e-6, "mass");
   expect_estimate(m.centroid[0], 1, 1e-6, "cx");
   EXPECT_GT(m.rays, 1000u);
+}
+
+}  // namespace
+}  // namespace raycast
+
+namespace raycast {
+namespace {
+
+// Adaptive results say whether they reached the tolerance asked.
+void expect_converged(const MassProperties& m, double tolerance, const std::string& what) {
+  EXPECT_TRUE(m.adaptive) << what;
+  EXPECT_TRUE(m.converged) << what << ": reached " << m.tolerance_reached << ", " << m.reason;
+  EXPECT_EQ(m.tolerance, tolerance) << what;
+  EXPECT_LE(m.tolerance_reached, tolerance) << what;
+  EXPECT_LE(m.volume.error, tolerance * m.volume.value) << what;
+}
+
+TEST(Mass, ClosedFormsAtTolerance1e10ReachIt) {
+  for (const char* text : {"cube([2, 3, 5]);", "sphere(1.5);", "cylinder(r = 1, h = 4);", "cylinder(r1 = 1.2, r2 = 0, h = 3);",
+                           "torus(R = 3, r = 1);", "difference() { sphere(2); cube(1.5, center = true); }"})
+    expect_converged(weigh(text, 1e-10), 1e-10, text);
+}
+
+// OpenSCAD's rotate([a, b, c]): about x by a, then y by b, then z by c.
+Matrix3 rotation(double a, double b, double c) {
+  const double ra = a * kPi / 180, rb = b * kPi / 180, rc = c * kPi / 180;
+  const Matrix3 x{{{1, 0, 0}, {0, std::cos(ra), -std::sin(ra)}, {0, std::sin(ra), std::cos(ra)}}};
+  const Matrix3 y{{{std::cos(rb), 0, std::sin(rb)}, {0, 1, 0}, {-std::sin(rb), 0, std::cos(rb)}}};
+  const Matrix3 z{{{std::cos(rc), -std::sin(rc), 0}, {std::sin(rc), std::cos(rc), 0}, {0, 0, 1}}};
+  auto mul = [](const Matrix3& p, const Matrix3& q) {
+    Matrix3 r{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) r[i][j] += p[i][k] * q[k][j];
+    return r;
+  };
+  return mul(z, mul(y, x));
+}
+
+// Every primitive with a closed-form volume, with its centroid in its own frame.
+struct Shape {
+  const char* name;
+  const char* text;
+  double volume;
+  std::array<double, 3> centroid;
+};
+
+const Shape kShapes[] = {
+    {"block", "cube([1.5, 2, 2.5], center = true)", 1.5 * 2 * 2.5, {0, 0, 0}},
+    {"sphere", "sphere(1.2)", 4.0 / 3 * kPi * 1.2 * 1.2 * 1.2, {0, 0, 0}},
+    {"ellipsoid", "scale([1, 1.6, 0.7]) sphere(1)", 4.0 / 3 * kPi * 1.6 * 0.7, {0, 0, 0}},
+    {"cylinder", "cylinder(r = 0.8, h = 2.5, center = true)", kPi * 0.64 * 2.5, {0, 0, 0}},
+    // A cone's centroid is a quarter of its height above the base.
+    {"cone", "cylinder(r1 = 1, r2 = 0, h = 2)", kPi * 2 / 3, {0, 0, 0.5}},
+    {"torus", "torus(R = 2, r = 0.6)", 2 * kPi * kPi * 2 * 0.36, {0, 0, 0}},
+};
+
+// Random rotations about all three axes and random translations: the true
+// error of the volume and of the centroid is within the estimate, every time.
+void random_poses(double tolerance, uint32_t seed) {
+#ifdef __SANITIZE_ADDRESS__
+  const int poses = 4;  // ASan is ~4x slower: a sample of the poses there
+#else
+  const int poses = 20;
+#endif
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(0, 360), offset(-4, 4);
+  for (const Shape& shape : kShapes) {
+    for (int i = 0; i < poses; ++i) {
+      const double a = angle(rng), b = angle(rng), c = angle(rng);
+      const std::array<double, 3> t{offset(rng), offset(rng), offset(rng)};
+      const std::string text = "translate([" + std::to_string(t[0]) + ", " + std::to_string(t[1]) + ", " +
+                               std::to_string(t[2]) + "]) rotate([" + std::to_string(a) + ", " +
+                               std::to_string(b) + ", " + std::to_string(c) + "]) " + shape.text + ";";
+      // std::to_string rounds to 6 decimals: the pose is what the text says.
+      const double ta = std::stod(std::to_string(a)), tb = std::stod(std::to_string(b)),
+                   tc = std::stod(std::to_string(c));
+      const Matrix3 r = rotation(ta, tb, tc);
+      const MassProperties m = weigh(text, tolerance);
+      expect_converged(m, tolerance, text);
+      EXPECT_LE(std::fabs(m.volume.value - shape.volume), m.volume.error) << text;
+      for (int k = 0; k < 3; ++k) {
+        double cx = std::stod(std::to_string(t[k]));
+        for (int j = 0; j < 3; ++j) cx += r[k][j] * shape.centroid[j];
+        EXPECT_LE(std::fabs(m.centroid[k].value - cx), m.centroid[k].error) << text << " centroid " << k;
+      }
+    }
+  }
+}
+
+TEST(MassPoses, EstimatesCoverTheErrorAt1e6) { random_poses(1e-6, 27); }
+TEST(MassPoses, EstimatesCoverTheErrorAt1e9) { random_poses(1e-9, 2027); }
+
+// Far from the origin the coordinates' rounding is larger than 1e-12 of
+// the volume: the figures come with that error, and say so.
+TEST(Mass, AnUnreachableToleranceSaysSo) {
+  const MassProperties m = weigh("translate([1e6, -2e6, 1e6]) sphere(1);", 1e-12);
+  EXPECT_TRUE(m.adaptive);
+  EXPECT_FALSE(m.converged);
+  EXPECT_EQ(m.reason, "precision_floor");
+  EXPECT_GT(m.tolerance_reached, 1e-12);
+  EXPECT_EQ(m.tolerance, 1e-12);
+  const double v = 4.0 / 3 * kPi;
+  EXPECT_LE(std::fabs(m.volume.value - v), m.volume.error);
+  EXPECT_LE(m.volume.error, 1e-7 * v);  // the best that can be done, not a give-up
+}
+
+// A budget returns the best estimate so far, with its (honest) error.
+TEST(Mass, BudgetsStopEarlyWithAnHonestError) {
+  MassOptions o;
+  o.tolerance = 1e-10;
+  o.max_rays = 20000;
+  const MassProperties m = mass_properties(Scene::from_string("rotate([20, 30, 40]) torus(R = 2.5, r = 0.8);"), o);
+  EXPECT_FALSE(m.converged);
+  EXPECT_EQ(m.reason, "ray_budget");
+  const double v = 2 * kPi * kPi * 2.5 * 0.64;
+  EXPECT_LE(std::fabs(m.volume.value - v), m.volume.error);
+  EXPECT_GT(m.tolerance_reached, 1e-10);
+  o.max_rays = 0;
+  o.max_seconds = 1e-9;
+  EXPECT_EQ(mass_properties(Scene::from_string("torus(R = 3, r = 1);"), o).reason, "time_budget");
+}
+
+TEST(Mass, FixedResolutionHasNoConvergence) {
+  MassOptions o;
+  o.resolution = 4;
+  const MassProperties m = mass_properties(Scene::from_string("sphere(1);"), o);
+  EXPECT_FALSE(m.adaptive);
+}
+
+// Neumaier summation: a million equal terms added one by one lose nothing.
+TEST(Mass, CompensatedSumsKeepEveryDigit) {
+  // Through the generic entry point: a thin slab whose integrand is a
+  // constant 0.1 (not exact in binary) over many samples.
+  MassSource src;
+  src.lo = {0, 0, 0};
+  src.hi = {1, 1, 0.1};
+  src.segments = [](double, double, bool, std::vector<MassSegment>& out) {
+    out.push_back({0, 0.1, 1, -1, 1, 2});
+    return 1;
+  };
+  MassOptions o;
+  o.resolution = 300;  // 300² cells of 15² rays: 20 M terms
+  const MassProperties m = mass_properties(src, o);
+  EXPECT_NEAR(m.volume.value, 0.1, 1e-15);
 }
 
 }  // namespace
