@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdint>
-
 #include <nlohmann/json.hpp>
 #include <raycast/mass.hpp>
 
@@ -33,7 +32,8 @@ nlohmann::json matrix_json(const Matrix3& m) {
 void run_mass(const MassCliOptions& opt) {
   if (opt.resolution != 0 && opt.tolerance != 0)
     throw UsageError("mass: give --resolution or --tolerance, not both");
-  if (opt.resolution < 0 || opt.resolution > 100000) throw UsageError("mass: --resolution: expected 1 to 100000");
+  if (opt.resolution < 0 || opt.resolution > 100000)
+    throw UsageError("mass: --resolution: expected 1 to 100000");
   if (opt.tolerance != 0 && !(opt.tolerance >= 1e-12 && opt.tolerance < 1))
     throw UsageError("mass: --tolerance: expected a relative error between 1e-12 and 1");
   if (opt.threads < 0) throw UsageError("mass: --threads: expected a positive count");
@@ -57,8 +57,8 @@ void run_mass(const MassCliOptions& opt) {
   print_mass(m, opt.json);
   if (m.adaptive && !m.converged) {
     const std::string what = fmt::format(
-        "mass: the tolerance {:g} was not reached: the largest error is {:.2g} of its figure ({})", m.tolerance,
-        m.tolerance_reached,
+        "mass: the tolerance {:g} was not reached: the largest error is {:.2g} of its figure ({})",
+        m.tolerance, m.tolerance_reached,
         m.reason == "ray_budget"    ? "ray_budget: --max-rays ran out"
         : m.reason == "time_budget" ? "time_budget: --max-seconds ran out"
                                     : "precision_floor: rounding at this model's size and distance from the "
@@ -137,8 +137,9 @@ void add_mass_command(CLI::App& app) {
   cmd->add_option("--tolerance", opt->tolerance,
                   "Refine until every figure's relative error is below this (default 1e-6)");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
-  cmd->add_option("--max-seconds", opt->max_seconds,
-                  "Stop refining after this many seconds and report the best estimate so far, with its error");
+  cmd->add_option(
+      "--max-seconds", opt->max_seconds,
+      "Stop refining after this many seconds and report the best estimate so far, with its error");
   cmd->add_option("--max-rays", opt->max_rays,
                   "Stop refining after this many rays and report the best estimate so far, with its error");
   cmd->add_flag("--strict,--hardwarnings", opt->strict,

@@ -16,7 +16,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <mutex>
 
@@ -128,7 +127,8 @@ class MassIntegrator {
     center_ = box_.center();
     size_ = std::max({box_.size().x, box_.size().y, box_.size().z});
     magnitude_ = size_;
-    for (int a = 0; a < 3; ++a) magnitude_ = std::max({magnitude_, std::fabs(src.lo[a]), std::fabs(src.hi[a])});
+    for (int a = 0; a < 3; ++a)
+      magnitude_ = std::max({magnitude_, std::fabs(src.lo[a]), std::fabs(src.hi[a])});
     const int regions = static_cast<int>(src.regions.size());
     if (regions > 0) {
       layout_.regions = regions;
@@ -245,7 +245,8 @@ class MassIntegrator {
     if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) throw Error("interrupted");
     int why = stop_.load(std::memory_order_relaxed);
     if (why == 0 && options_.max_seconds > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() > options_.max_seconds)
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() >
+            options_.max_seconds)
       why = static_cast<int>(quadrature::Stop::kTimeBudget);
     if (why == 0 && options_.max_rays > 0 && rays_so_far() > options_.max_rays)
       why = static_cast<int>(quadrature::Stop::kRayBudget);
@@ -354,20 +355,13 @@ class MassIntegrator {
         [&](double x) { return signature(c, x, y); }, [&] { return budget(); }, value, error);
     const Row row{y, topology(integral.first_pieces()), hints_of(integral.first_pieces())};
     if (structure_only) {
-      structure_calls_ += 1;
-      structure_rays_ += c.rays - rays_before;
       return row;
     }
-    inner_calls_ += 1;
     note(why);
     // Where an edge lies within its bracket is not known: the integrand
     // may take either side's value there.
     for (const quadrature::Edge& e : edges)
       for (int q = 0; q < k; ++q) error[q] += (e.hi - e.lo) * biggest[q];
-    if (std::getenv("MASS_DEBUG") && c.rays - rays_before > 1500) {
-      fmt::print(stderr, "row {:.9f}: rays {} repairs {} stop {} pieces {} value {:.12g} err {:.3g}\n", y, c.rays - rays_before, integral.repairs(), static_cast<int>(why), integral.live_pieces().size(), value[0], error[0]);
-      for (const auto& p : integral.live_pieces()) fmt::print(stderr, "   piece {:.12f} {:.12f} {:x}\n", p.a, p.b, p.sig);
-    }
     report(c.rays - rays_before);
     return row;
   }
@@ -385,7 +379,8 @@ class MassIntegrator {
   static void extrapolate(const Row* before, const Row& row, double y, std::vector<double>& out) {
     if (!before || before->hints.size() != row.hints.size() || before->y == row.y) return;
     const double t = (y - row.y) / (row.y - before->y);
-    for (size_t i = 0; i < row.hints.size(); ++i) out.push_back(row.hints[i] + t * (row.hints[i] - before->hints[i]));
+    for (size_t i = 0; i < row.hints.size(); ++i)
+      out.push_back(row.hints[i] + t * (row.hints[i] - before->hints[i]));
   }
 
   // Roth's binary search across rows: narrows [lo, hi] (rows of different
@@ -406,7 +401,6 @@ class MassIntegrator {
     extrapolate(lo_before, lo, mid, hints);
     extrapolate(hi_before, hi, mid, hints);
     const Row m = row_structure(casters_.local(), mid, hints);
-    if (std::getenv("MASS_DEBUG2")) fmt::print(stderr, "probe {:.12f} [{:.12f} {:x}, {:.12f} {:x}] -> {:x}, {} hints, {} own\n", mid, lo.y, lo.sig, hi.y, hi.sig, m.sig, hints.size(), m.hints.size());
     if (m.sig != lo.sig) find_row_edges(lo, m, lo_before, m.sig == hi.sig ? &hi : nullptr, eps, out);
     if (m.sig != hi.sig) find_row_edges(m, hi, m.sig == lo.sig ? &lo : nullptr, hi_before, eps, out);
   }
@@ -415,7 +409,8 @@ class MassIntegrator {
     const int k = layout_.size();
     // The inner integrals get a tenth of the allowance, spread over y.
     std::vector<double> inner_allowance(k);
-    for (int c = 0; c < k; ++c) inner_allowance[c] = allowance[c] < 0 ? -1 : 0.1 * allowance[c] / box_.size().y;
+    for (int c = 0; c < k; ++c)
+      inner_allowance[c] = allowance[c] < 0 ? -1 : 0.1 * allowance[c] / box_.size().y;
     corners_ = corners();
     // How closely to locate edges: a bracket costs its width times the
     // largest integrand (the ray's length through the box, the row's
@@ -461,7 +456,8 @@ class MassIntegrator {
         std::vector<double> hints = before[i].hints;
         if (i > 0) {
           hints.insert(hints.end(), before[i - 1].hints.begin(), before[i - 1].hints.end());
-          if (i > 1 && before[i - 2].sig == before[i - 1].sig) extrapolate(&before[i - 2], before[i - 1], ys[i], hints);
+          if (i > 1 && before[i - 2].sig == before[i - 1].sig)
+            extrapolate(&before[i - 2], before[i - 1], ys[i], hints);
         }
         if (i + 1 < n_rows) {
           hints.insert(hints.end(), before[i + 1].hints.begin(), before[i + 1].hints.end());
@@ -502,7 +498,8 @@ class MassIntegrator {
         at = b;
       };
       for (int i = 0; i < n_rows; ++i) {
-        if (i > 0 && rows[i].sig == known.back()->sig && rows[i].y > known.back()->y) known.push_back(&rows[i]);
+        if (i > 0 && rows[i].sig == known.back()->sig && rows[i].y > known.back()->y)
+          known.push_back(&rows[i]);
         for (const auto& [lo, hi] : found[i]) {
           close(0.5 * (lo.y + hi.y), lo);
           known = {&hi};
@@ -520,14 +517,16 @@ class MassIntegrator {
       auto it = std::upper_bound(table.begin(), table.end(), y,
                                  [](double v, const Hinted& h) { return v < h.piece.a; });
       const Hinted& h = *(it == table.begin() ? it : it - 1);
-      auto r = std::upper_bound(h.rows.begin(), h.rows.end(), y, [](double v, const Row* row) { return v < row->y; });
+      auto r = std::upper_bound(h.rows.begin(), h.rows.end(), y,
+                                [](double v, const Row* row) { return v < row->y; });
       const Row* lo = r == h.rows.begin() ? *r : *(r - 1);
       const Row* hi = r == h.rows.end() ? *(r - 1) : *r;
       std::vector<double> out = lo->hints;
       out.insert(out.end(), hi->hints.begin(), hi->hints.end());
       if (lo != hi && lo->hints.size() == hi->hints.size()) {
         const double t = (y - lo->y) / (hi->y - lo->y);
-        for (size_t i = 0; i < lo->hints.size(); ++i) out.push_back(lo->hints[i] + t * (hi->hints[i] - lo->hints[i]));
+        for (size_t i = 0; i < lo->hints.size(); ++i)
+          out.push_back(lo->hints[i] + t * (hi->hints[i] - lo->hints[i]));
       }
       std::sort(out.begin(), out.end());
       out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -539,7 +538,8 @@ class MassIntegrator {
     // corner's face, and the corner's exact y replaces it (no sliver between).
     const double near = 1e-9 * box_.size().y;
     for (const Vec3& q : corners_) {
-      auto it = std::find_if(pieces.begin(), pieces.end(), [&](const quadrature::Piece& p) { return q.y < p.b; });
+      auto it =
+          std::find_if(pieces.begin(), pieces.end(), [&](const quadrature::Piece& p) { return q.y < p.b; });
       if (it == pieces.end()) continue;
       if (it->b - q.y <= near && it + 1 != pieces.end()) {
         it->b = (it + 1)->a = q.y;
@@ -551,8 +551,6 @@ class MassIntegrator {
         pieces.insert(it + 1, right);
       }
     }
-    if (std::getenv("MASS_DEBUG"))
-      for (const auto& p : pieces) fmt::print(stderr, "outer piece {:.9f} {:.9f} {:x}\n", p.a, p.b, p.sig);
     std::vector<double> biggest(k, 0.0);
     quadrature::PiecewiseIntegral integral(k, allowance, 1 << 20);
     std::vector<double> row_bound(k);
@@ -570,18 +568,11 @@ class MassIntegrator {
             for (int q = 0; q < k; ++q)
               biggest[q] = std::max(biggest[q], std::fabs(values[static_cast<size_t>(i) * k + q]));
         },
-        [&](double y) { return row_structure(casters_.local(), y, hints_at(y)).sig; }, [&] { return budget(); },
-        value, error);
+        [&](double y) { return row_structure(casters_.local(), y, hints_at(y)).sig; },
+        [&] { return budget(); }, value, error);
     note(why);
     for (const quadrature::Edge& e : edges)
       for (int q = 0; q < k; ++q) error[q] += (e.hi - e.lo) * biggest[q];
-    if (std::getenv("MASS_DEBUG")) {
-      fmt::print(stderr, "outer repairs {} stop {} rows {} structures {} ({} rays) rays {}\n", integral.repairs(), static_cast<int>(why), inner_calls_.load(), structure_calls_.load(), structure_rays_.load(), rays_so_far());
-      const auto vals = integral.piece_values(0);
-      size_t i = 0;
-      for (const auto& p : integral.live_pieces())
-        fmt::print(stderr, "final piece {:.9f} {:.9f} {:x} {:.12g}\n", p.a, p.b, p.sig, vals[i++]);
-    }
   }
 
   // The source's corners strictly within the box, by y; none when there are
@@ -718,8 +709,6 @@ class MassIntegrator {
   tbb::enumerable_thread_specific<Caster> casters_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<int> stop_{0};
-  std::atomic<int> inner_calls_{0}, structure_calls_{0};
-  std::atomic<uint64_t> structure_rays_{0};
   std::atomic<bool> floor_hit_{false};
   std::atomic<double> done_{0};
   std::mutex progress_mutex_;
@@ -805,8 +794,9 @@ MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std:
   r.inertia_origin = inertia_from_moments(s_origin);
   symmetric_eigen(r.inertia_centroid, r.principal_moments, r.principal_axes);
   for (int g = 0; g < layout_.regions; ++g)
-    r.regions.push_back(
-        {src_.regions[g], {v[kMain + 2 * g], e[kMain + 2 * g]}, {v[kMain + 2 * g + 1], e[kMain + 2 * g + 1]}});
+    r.regions.push_back({src_.regions[g],
+                         {v[kMain + 2 * g], e[kMain + 2 * g]},
+                         {v[kMain + 2 * g + 1], e[kMain + 2 * g + 1]}});
   if (options_.resolution == 0) {
     // The largest error against its figure's scale: the volume, the mass,
     // the model's size for the centroid, mass × size² for the inertia.
@@ -828,7 +818,8 @@ MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std:
     const double vol = v[kMain + 2 * layout_.regions + p];
     // Below the error of the volume itself, an overlap is not resolved.
     if (vol > e[0] + 1e-12 * std::fabs(v[0]))
-      r.overlaps.push_back({src_.regions[layout_.pairs[p].first], src_.regions[layout_.pairs[p].second], vol});
+      r.overlaps.push_back(
+          {src_.regions[layout_.pairs[p].first], src_.regions[layout_.pairs[p].second], vol});
   }
   return r;
 }
@@ -893,7 +884,8 @@ class SceneSource {
       auto add = [&](const Vec3& local) { source_.corners.push_back(prim.xf.world_from_local.point(local)); };
       if (prim.type == PrimitiveType::kBlock) {
         for (int c = 0; c < 8; ++c)
-          add({c & 1 ? prim.local_box.hi.x : prim.local_box.lo.x, c & 2 ? prim.local_box.hi.y : prim.local_box.lo.y,
+          add({c & 1 ? prim.local_box.hi.x : prim.local_box.lo.x,
+               c & 2 ? prim.local_box.hi.y : prim.local_box.lo.y,
                c & 4 ? prim.local_box.hi.z : prim.local_box.lo.z});
       } else if (prim.type == PrimitiveType::kMesh) {
         const auto& vertices = s.tree.meshes[prim.mesh].vertices();
@@ -929,7 +921,8 @@ class SceneSource {
     else
       c.eval.all_spans(s_.tree, ray, solid_, c.spans);
     for (const Span& span : c.spans)
-      out.push_back({z_start_ + span.t_in, z_start_ + span.t_out, density(span), -1, id(span.in), id(span.out)});
+      out.push_back(
+          {z_start_ + span.t_in, z_start_ + span.t_out, density(span), -1, id(span.in), id(span.out)});
     if (solid_only || masks_.empty()) return 1;
     for (size_t r = 0; r < masks_.size(); ++r) {
       c.eval.all_spans(s_.tree, ray, masks_[r], c.spans);

@@ -44,8 +44,8 @@ void find_edges(double lo, uint64_t s_lo, double hi, uint64_t s_hi, double eps, 
   if (s_mid != s_hi) find_edges(mid, s_mid, hi, s_hi, eps, probe, out);
 }
 
-std::vector<Piece> pieces_between(const std::vector<double>& xs, const std::vector<uint64_t>& sigs, double eps,
-                                  const Probe& probe, std::vector<Edge>* edges) {
+std::vector<Piece> pieces_between(const std::vector<double>& xs, const std::vector<uint64_t>& sigs,
+                                  double eps, const Probe& probe, std::vector<Edge>* edges) {
   std::vector<Edge> found;
   for (size_t i = 0; i + 1 < xs.size(); ++i)
     if (sigs[i] != sigs[i + 1]) find_edges(xs[i], sigs[i], xs[i + 1], sigs[i + 1], eps, probe, found);
@@ -136,7 +136,8 @@ bool PiecewiseIntegral::repair(double eps, const Probe& probe, std::vector<Inter
     std::vector<std::pair<double, uint64_t>> points{{p.a, p.sig}, {p.b, p.sig}};
     for (const Interval& iv : intervals_)
       if (iv.piece == b)
-        for (int j = 0; j < 15; ++j) points.push_back({nodes_[iv.node_offset + j], node_sigs_[iv.node_offset + j]});
+        for (int j = 0; j < 15; ++j)
+          points.push_back({nodes_[iv.node_offset + j], node_sigs_[iv.node_offset + j]});
     std::sort(points.begin(), points.end());
     std::vector<double> xs;
     std::vector<uint64_t> sigs;
@@ -149,7 +150,8 @@ bool PiecewiseIntegral::repair(double eps, const Probe& probe, std::vector<Inter
     for (const Piece& q : pieces_between(xs, sigs, eps, probe)) {
       pieces_.push_back(q);
       dead_.push_back(0);
-      if (q.b - q.a > std::max(2 * eps, negligible_)) fresh.push_back({static_cast<int>(pieces_.size()) - 1, 0.0, 1.0, 0, 0, 0});
+      if (q.b - q.a > std::max(2 * eps, negligible_))
+        fresh.push_back({static_cast<int>(pieces_.size()) - 1, 0.0, 1.0, 0, 0, 0});
     }
   }
   std::erase_if(intervals_, [&](const Interval& iv) { return dead_[iv.piece] != 0; });
@@ -162,21 +164,6 @@ std::vector<Piece> PiecewiseIntegral::live_pieces() const {
     if (!dead_[p]) live.push_back(pieces_[p]);
   std::sort(live.begin(), live.end(), [](const Piece& a, const Piece& b) { return a.a < b.a; });
   return live;
-}
-
-std::vector<double> PiecewiseIntegral::piece_values(int c) const {
-  std::vector<std::pair<double, double>> by_a;
-  for (size_t p = 0; p < pieces_.size(); ++p) {
-    if (dead_[p]) continue;
-    double sum = 0;
-    for (const Interval& iv : intervals_)
-      if (iv.piece == static_cast<int>(p)) sum += store_[iv.offset + c];
-    by_a.push_back({pieces_[p].a, sum});
-  }
-  std::sort(by_a.begin(), by_a.end());
-  std::vector<double> out;
-  for (const auto& [a, v] : by_a) out.push_back(v);
-  return out;
 }
 
 Stop PiecewiseIntegral::run(std::vector<Piece> pieces, double eps, const Sampler& sample, const Probe& probe,
@@ -192,7 +179,8 @@ Stop PiecewiseIntegral::run(std::vector<Piece> pieces, double eps, const Sampler
   // A sliver no wider than the edges' brackets is theirs: the caller
   // counts it in their error.
   for (size_t p = 0; p < pieces_.size(); ++p)
-    if (pieces_[p].b - pieces_[p].a > std::max(2 * eps, negligible_)) fresh.push_back({static_cast<int>(p), 0.0, 1.0, 0, 0, 0});
+    if (pieces_[p].b - pieces_[p].a > std::max(2 * eps, negligible_))
+      fresh.push_back({static_cast<int>(p), 0.0, 1.0, 0, 0, 0});
   auto round = [&] {
     evaluate(fresh, sample);
     while (repair(eps, probe, fresh)) evaluate(fresh, sample);

@@ -49,8 +49,8 @@ void find_edges(double lo, uint64_t s_lo, double hi, uint64_t s_hi, double eps, 
 /// The pieces of [a, b] between the edges found among samples xs (sorted,
 /// the first a and the last b) whose signatures are sigs. Appends to
 /// `edges` the edges found.
-std::vector<Piece> pieces_between(const std::vector<double>& xs, const std::vector<uint64_t>& sigs, double eps,
-                                  const Probe& probe, std::vector<Edge>* edges = nullptr);
+std::vector<Piece> pieces_between(const std::vector<double>& xs, const std::vector<uint64_t>& sigs,
+                                  double eps, const Probe& probe, std::vector<Edge>* edges = nullptr);
 
 /// Why an integral stopped short of its allowance.
 enum class Stop { kNone, kRayBudget, kTimeBudget, kPrecisionFloor };
@@ -71,7 +71,8 @@ class PiecewiseIntegral {
  public:
   /// sample(xs, n, values, errors, sigs): n samples of k values each, their
   /// errors (0 for a ray's exact moments) and signatures.
-  using Sampler = std::function<void(const double* xs, int n, double* values, double* errors, uint64_t* sigs)>;
+  using Sampler =
+      std::function<void(const double* xs, int n, double* values, double* errors, uint64_t* sigs)>;
   /// Polled between rounds: a reason to stop now, or kNone.
   using Budget = std::function<Stop()>;
 
@@ -99,8 +100,6 @@ class PiecewiseIntegral {
   /// the splits those samples called for): what the line looks like, the
   /// same whatever the allowance.
   const std::vector<Piece>& first_pieces() const { return first_pieces_; }
-  /// Component c of the integral over each live piece, in the order of live_pieces() (for debugging).
-  std::vector<double> piece_values(int c) const;
   /// How many pieces were searched again because a sample saw a hidden edge.
   int repairs() const { return repairs_; }
 

@@ -61,7 +61,8 @@ TEST(MassCli, UnboundedOrOpenIsAnErrorNotANumber) {
 // The adaptive result's keys (../shared/CONVENTIONS.md): converged, tolerance,
 // tolerance_reached; reason only when not converged.
 TEST(MassCli, ConvergenceKeysInJsonAndText) {
-  Result r = shell("echo 'torus(R = 3, r = 1);' | " + kBinary + " mass - --json --tolerance 1e-10 --threads 2");
+  Result r =
+      shell("echo 'torus(R = 3, r = 1);' | " + kBinary + " mass - --json --tolerance 1e-10 --threads 2");
   ASSERT_EQ(r.status, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["converged"], true);
@@ -80,11 +81,13 @@ TEST(MassCli, ConvergenceKeysInJsonAndText) {
   r = shell("echo 'sphere(1);' | " + kBinary + " mass - --json --resolution 4");
   ASSERT_EQ(r.status, 0) << r.out;
   j = nlohmann::json::parse(r.out);
-  for (const char* key : {"converged", "tolerance", "tolerance_reached", "reason"}) EXPECT_FALSE(j.contains(key)) << key;
+  for (const char* key : {"converged", "tolerance", "tolerance_reached", "reason"})
+    EXPECT_FALSE(j.contains(key)) << key;
 }
 
 TEST(MassCli, UnreachableToleranceWarnsAndStrictFails) {
-  const std::string far = "echo 'translate([1e6, 1e6, 1e6]) sphere(1);' | " + kBinary + " mass - --tolerance 1e-12";
+  const std::string far =
+      "echo 'translate([1e6, 1e6, 1e6]) sphere(1);' | " + kBinary + " mass - --tolerance 1e-12";
   Result r = shell(far + " --json 2>/dev/null");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
@@ -93,7 +96,8 @@ TEST(MassCli, UnreachableToleranceWarnsAndStrictFails) {
   EXPECT_GT(j["tolerance_reached"].get<double>(), 1e-12);
   r = shell(far + " 2>&1 >/dev/null");
   EXPECT_EQ(r.status, 0);
-  EXPECT_NE(r.out.find("raycast: warning: mass: the tolerance 1e-12 was not reached"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("raycast: warning: mass: the tolerance 1e-12 was not reached"), std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("precision_floor"), std::string::npos) << r.out;
   // --strict: exit 1, the figures still printed on stdout.
   r = shell(far + " --strict 2>/dev/null");
@@ -114,7 +118,8 @@ TEST(MassCli, BudgetsAndTheirUsage) {
   EXPECT_EQ(j["reason"], "ray_budget");
   const double v = 2 * std::numbers::pi * std::numbers::pi * 2.5 * 0.64;
   EXPECT_LE(std::fabs(j["volume"]["value"].get<double>() - v), j["volume"]["error"].get<double>());
-  for (const char* bad : {"--max-seconds -1", "--max-rays -5", "--resolution 4 --max-rays 100", "--max-seconds x"}) {
+  for (const char* bad :
+       {"--max-seconds -1", "--max-rays -5", "--resolution 4 --max-rays 100", "--max-seconds x"}) {
     r = shell("echo 'cube(1);' | " + kBinary + " mass - " + bad + " 2>&1");
     EXPECT_EQ(r.status, 2) << bad << ": " << r.out;
   }
