@@ -118,8 +118,7 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // so an edge the first samples stepped over is found from the samples.
 class MassIntegrator {
  public:
-  MassIntegrator(const MassSource& src, const MassOptions& o) : src_(src), options_(o) {
-    box_ = Box{src.lo, src.hi};
+  MassIntegrator(const MassSource& src, const MassOptions& o) : src_(src), options_(o), box_{src.lo, src.hi} {
     for (int a = 0; a < 3; ++a)
       if (!(std::isfinite(src.lo[a]) && std::isfinite(src.hi[a]) && src.lo[a] < src.hi[a]))
         throw Error("the solid's box is empty or not finite: nothing to weigh");
@@ -283,7 +282,7 @@ class MassIntegrator {
       if (x > box_.lo.x && x < box_.hi.x) xs.push_back(x);
     for (const double x : hints)
       if (x > box_.lo.x && x < box_.hi.x) xs.push_back(x);
-    if (xs.size() > static_cast<size_t>(samples + 1)) {
+    if (xs.size() > static_cast<size_t>(samples) + 1) {
       std::sort(xs.begin(), xs.end());
       xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
     }
@@ -353,7 +352,7 @@ class MassIntegrator {
           }
         },
         [&](double x) { return signature(c, x, y); }, [&] { return budget(); }, value, error);
-    const Row row{y, topology(integral.first_pieces()), hints_of(integral.first_pieces())};
+    Row row{y, topology(integral.first_pieces()), hints_of(integral.first_pieces())};
     if (structure_only) {
       return row;
     }
@@ -533,6 +532,7 @@ class MassIntegrator {
       return out;
     };
     std::vector<quadrature::Piece> pieces;
+    pieces.reserve(table.size());
     for (const Hinted& h : table) pieces.push_back(h.piece);
     // A corner's y is a breakpoint: an edge found within 1e-9 of it is that
     // corner's face, and the corner's exact y replaces it (no sliver between).
