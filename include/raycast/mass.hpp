@@ -105,7 +105,8 @@ struct MassSource {
   /// The integration box: the solid lies inside it.
   Vec3 lo, hi;
   /// Appends to `out` (empty on entry) the pieces of the ray parallel to +z
-  /// through (x, y), and returns how many rays that cost (for the count).
+  /// through (x, y), each region's in order along z, and returns how many
+  /// rays that cost (for the count).
   /// With `solid_only` set only the whole solid's pieces (region -1) are
   /// needed: the call only looks for edges. Called from several threads at
   /// once; it must not throw except raycast::Error.
