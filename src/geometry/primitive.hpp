@@ -72,7 +72,7 @@ struct Primitive {
   Transform xf;   // world_from_local and local_from_world
   Box local_box;  // local bounds (infinite for a half-space)
   Box world_box;  // world bounds, from local_box under xf
-  PrimitiveParams params;
+  PrimitiveParams params = PrimitiveParams();
   uint32_t mesh = 0;      // kMesh: index into the scene's meshes; kRevolve: into its profiles
   uint32_t material = 0;  // index into the scene's materials
   uint32_t node = 0;      // the scene node it came from (names, paths, source location)

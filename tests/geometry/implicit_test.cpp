@@ -318,7 +318,9 @@ TEST(ImplicitFields, CapsuleAndRoundedBoxVolumesAgainstClosedForms) {
   const auto capsule = mass_properties(
       Scene::from_string("capsule(a = [0, 0, 0], b = [1, 0.5, 1], r = 0.3);", "m.csg"), o);
   const double h = std::sqrt(1 + 0.25 + 1), truth_capsule = kPi * r * r * h + 4.0 / 3 * kPi * r * r * r;
-  EXPECT_NEAR(capsule.volume.value, truth_capsule, 1e-6 * truth_capsule);
+  // Within the tolerance asked, and within the error the quadrature reports.
+  EXPECT_NEAR(capsule.volume.value, truth_capsule, o.tolerance * truth_capsule);
+  EXPECT_LE(std::fabs(capsule.volume.value - truth_capsule), capsule.volume.error);
   const double a = 2, b = 1.5, c = 1;
   const auto box = mass_properties(
       Scene::from_string("rounded_cube(size = [2, 1.5, 1], r = 0.3, center = true);", "m.csg"), o);
@@ -326,7 +328,8 @@ TEST(ImplicitFields, CapsuleAndRoundedBoxVolumesAgainstClosedForms) {
   const double ia = a - 2 * r, ib = b - 2 * r, ic = c - 2 * r;
   const double truth_box = ia * ib * ic + 2 * r * (ia * ib + ib * ic + ia * ic) + kPi * r * r * (ia + ib + ic) +
                            4.0 / 3 * kPi * r * r * r;
-  EXPECT_NEAR(box.volume.value, truth_box, 1e-6 * truth_box);
+  EXPECT_NEAR(box.volume.value, truth_box, o.tolerance * truth_box);
+  EXPECT_LE(std::fabs(box.volume.value - truth_box), box.volume.error);
 }
 
 TEST(ImplicitFields, GyroidSheetAtGrazingAnglesHasNoHoles) {

@@ -12,6 +12,7 @@ struct MeshShape : KindDefaults<MeshShape> {
   struct Params {};  // the mesh is shapes.meshes[prim.mesh]
   static constexpr std::string_view kName = "polyhedron";
   static constexpr bool kHasNode = false;  // made from points and faces or files by scene/
+  // cppcheck-suppress duplInheritedMember ; it hides KindDefaults' false on purpose
   static constexpr bool kTessellated = true;
   static std::string face_name(uint32_t face);
   static void intersect(const Primitive& prim, uint32_t id, PrimitiveShapes shapes, const Vec3& o,
