@@ -80,18 +80,21 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
   auto no_children = [&] {
     if (!n.children.empty()) throw Error(n.loc, fmt::format("{}() is a field shape and takes no children", name));
   };
+  // Where an argument's error points: at the argument when given, else at the node.
+  auto at = [&](const Args& args, std::string_view arg) {
+    const Value* given = args.get(arg);
+    return given ? given->loc : n.loc;
+  };
   auto positive = [&](const Args& args, std::string_view arg, double fallback) {
     const double v = args.number(arg, fallback);
     if (!(v > 0) || !std::isfinite(v))
-      throw Error(args.has(arg) ? args.get(arg)->loc : n.loc,
-                  fmt::format("{}(): '{}' must be a positive number", name, arg));
+      throw Error(at(args, arg), fmt::format("{}(): '{}' must be a positive number", name, arg));
     return v;
   };
   auto not_negative = [&](const Args& args, std::string_view arg) {
     const double v = args.number(arg, 0);
     if (!(v >= 0) || !std::isfinite(v))
-      throw Error(args.has(arg) ? args.get(arg)->loc : n.loc,
-                  fmt::format("{}(): '{}' must not be negative", name, arg));
+      throw Error(at(args, arg), fmt::format("{}(): '{}' must not be negative", name, arg));
     return v;
   };
 
@@ -160,8 +163,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     const Args args(n, {"radius"});
     const double radius = args.number("radius", 0);
     if (!(std::fabs(radius) > 0) || !std::isfinite(radius))
-      throw Error(args.has("radius") ? args.get("radius")->loc : n.loc,
-                  "bend(): 'radius' must be a non-zero number");
+      throw Error(at(args, "radius"), "bend(): 'radius' must be a non-zero number");
     FieldPart out = union_of(children(field::bend(e, p, radius), true), 0);
     if (out.box.bounded()) {
       // The child's z in [z0, z1] is at rho = |radius - z| from the bend's axis.
