@@ -24,23 +24,17 @@
 #include <cmath>
 #include <queue>
 
+#include "analysis/quadrature.hpp"
 #include "volume/volume_io.hpp"
 
 namespace raycast::volume {
 
 namespace {
 
-constexpr double kXgk[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                            0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                            0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                            0.207784955007898467600689403773245, 0.0};
-constexpr double kWgk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                            0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                            0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                            0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-// Gauss 7 weights for the Kronrod nodes 1, 3, 5 (index 1, 3, 5 in kXgk) and the centre.
-constexpr double kWg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                           0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+// The Gauss–Kronrod 15-point rule (analysis/quadrature.hpp).
+using quadrature::kWg;
+using quadrature::kWgk;
+using quadrature::kXgk;
 
 // Node n (0..14) on [-1, 1], its Kronrod weight and its Gauss weight (0 if not a Gauss node).
 void node(int n, double& x, double& wk, double& wg) {
@@ -99,8 +93,8 @@ struct Field {
     if (!(t0 < t1)) return;
     if (clip != nullptr) {
       for (const Segment& s : clip->segments(Ray{origin, {0, 0, 1}, t0, t1}))
-        spans.push_back({std::max(t0, s.in.t), std::min(t1, s.out.t), s.in.t > t0 ? 3u : 2u,
-                         s.out.t < t1 ? 3u : 2u});
+        spans.push_back(
+            {std::max(t0, s.in.t), std::min(t1, s.out.t), s.in.t > t0 ? 3u : 2u, s.out.t < t1 ? 3u : 2u});
     } else {
       spans.push_back({t0, t1, 2, 2});
     }
@@ -209,8 +203,9 @@ Result adaptive(const Field& field, double tolerance, const std::atomic<bool>* c
   const double dx = (field.hi.x - field.lo.x) / n0, dy = (field.hi.y - field.lo.y) / n0;
   tbb::parallel_for(0, n0 * n0, [&](int c) {
     const int i = c % n0, j = c / n0;
-    start[static_cast<size_t>(c)] = integrate(field, field.lo.x + i * dx, field.lo.x + (i + 1) * dx,
-                                              field.lo.y + j * dy, field.lo.y + (j + 1) * dy, rays[static_cast<size_t>(c)]);
+    start[static_cast<size_t>(c)] =
+        integrate(field, field.lo.x + i * dx, field.lo.x + (i + 1) * dx, field.lo.y + j * dy,
+                  field.lo.y + (j + 1) * dy, rays[static_cast<size_t>(c)]);
   });
   std::priority_queue<Cell> heap(start.begin(), start.end());
   Result r;
@@ -288,8 +283,8 @@ Field make_field(const Volume& v, const MeasureOptions& o, const Volume& box_of)
   Field f{v, inverse_affine(v), o.iso, o.clip, {}, {}};
   Vec3 lo{1e300, 1e300, 1e300}, hi = -lo;
   for (int c = 0; c < 8; ++c) {
-    const Vec3 w = box_of.to_world({(c & 1) ? box_of.nx - 1.0 : 0.0, (c & 2) ? box_of.ny - 1.0 : 0.0,
-                                    (c & 4) ? box_of.nz - 1.0 : 0.0});
+    const Vec3 w = box_of.to_world(
+        {(c & 1) ? box_of.nx - 1.0 : 0.0, (c & 2) ? box_of.ny - 1.0 : 0.0, (c & 4) ? box_of.nz - 1.0 : 0.0});
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], w[a]);
       hi[a] = std::max(hi[a], w[a]);
