@@ -64,8 +64,8 @@ void add_mass_command(CLI::App& app);
 void add_edges_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_view_command(CLI::App& app);
-void add_maze_command(CLI::App& app);  // cmd_maze.cpp
+void add_maze_command(CLI::App& app);     // cmd_maze.cpp
 void add_terrain_command(CLI::App& app);  // cmd_terrain.cpp
-void add_volume_command(CLI::App& app);  // cmd_volume.cpp
+void add_volume_command(CLI::App& app);   // cmd_volume.cpp
 
 }  // namespace raycast::cli

@@ -2,8 +2,8 @@
 // headless (-o, --depth, --json columns), the benchmark (--frames N --json)
 // or the SDL2 window (--play).
 #include <SDL.h>
-#include <sys/resource.h>
 #include <fmt/format.h>
+#include <sys/resource.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -56,10 +56,8 @@ void parse_at(const std::string& text, double& x, double& y) {
 }
 
 nlohmann::ordered_json hit_json(const maze::Hit& h) {
-  return nlohmann::ordered_json{{"cell", {h.i, h.j}},
-                                {"side", maze::side_name(h.side)},
-                                {"distance", h.distance},
-                                {"u", h.u}};
+  return nlohmann::ordered_json{
+      {"cell", {h.i, h.j}}, {"side", maze::side_name(h.side)}, {"distance", h.distance}, {"u", h.u}};
 }
 
 // The CPU time (user + system, all threads) this process has used, in seconds.
@@ -113,7 +111,8 @@ struct MovingDoor {
 };
 
 void draw_minimap(const Map& map, const View& v, maze::Frame& frame) {
-  const int cell = std::max(2, std::min(frame.width / 4 / std::max(1, map.width), frame.height / 3 / std::max(1, map.height)));
+  const int cell = std::max(
+      2, std::min(frame.width / 4 / std::max(1, map.width), frame.height / 3 / std::max(1, map.height)));
   for (int j = 0; j < map.height; ++j)
     for (int i = 0; i < map.width; ++i) {
       const maze::Cell& c = map.at(i, j);
@@ -122,7 +121,8 @@ void draw_minimap(const Map& map, const View& v, maze::Frame& frame) {
                                                                 : 0xffd0d0d0u;
       for (int y = j * cell; y < (j + 1) * cell && y < frame.height; ++y)
         for (int x = i * cell; x < (i + 1) * cell && x < frame.width; ++x)
-          frame.rgba[static_cast<size_t>(y) * static_cast<size_t>(frame.width) + static_cast<size_t>(x)] = colour;
+          frame.rgba[static_cast<size_t>(y) * static_cast<size_t>(frame.width) + static_cast<size_t>(x)] =
+              colour;
     }
   const double th = v.heading * std::numbers::pi / 180;
   for (int k = 0; k <= 2 * cell; ++k) {  // the player and where it looks
@@ -205,7 +205,8 @@ void play(Map map, View view, int width, int height) {
       const Uint8* keys = sdl().GetKeyboardState(nullptr);
       const bool strafe_mod = keys[SDL_SCANCODE_LALT] || keys[SDL_SCANCODE_RALT];
       double turn = (keys[SDL_SCANCODE_RIGHT] - keys[SDL_SCANCODE_LEFT]) * kTurn * dt;
-      double forward = (keys[SDL_SCANCODE_W] + keys[SDL_SCANCODE_UP] - keys[SDL_SCANCODE_S] - keys[SDL_SCANCODE_DOWN]);
+      double forward =
+          (keys[SDL_SCANCODE_W] + keys[SDL_SCANCODE_UP] - keys[SDL_SCANCODE_S] - keys[SDL_SCANCODE_DOWN]);
       double strafe = keys[SDL_SCANCODE_D] - keys[SDL_SCANCODE_A];
       if (strafe_mod) {
         strafe += turn / (kTurn * dt);
@@ -234,8 +235,8 @@ void play(Map map, View view, int width, int height) {
           d.wait -= dt;
         } else {
           // Close only when the player's body is clear of the doorway.
-          const bool clear = view.x + kRadius <= d.i || view.x - kRadius >= d.i + 1 || view.y + kRadius <= d.j ||
-                             view.y - kRadius >= d.j + 1;
+          const bool clear = view.x + kRadius <= d.i || view.x - kRadius >= d.i + 1 ||
+                             view.y + kRadius <= d.j || view.y - kRadius >= d.j + 1;
           if (clear) c.open = static_cast<float>(std::max(0.0, c.open - dt * 1.5));
           if (c.open <= 0) {
             doors.erase(doors.begin() + static_cast<std::ptrdiff_t>(k));
@@ -253,8 +254,9 @@ void play(Map map, View view, int width, int height) {
       ++frames_since_title;
       const double since = std::chrono::duration<double>(now - title_time).count();
       if (since >= 0.5) {
-        const std::string title = fmt::format("raycast maze {} - {:.0f} fps - {:.2f},{:.2f} facing {:.0f}",
-                                              map.source, frames_since_title / since, view.x, view.y, view.heading);
+        const std::string title =
+            fmt::format("raycast maze {} - {:.0f} fps - {:.2f},{:.2f} facing {:.0f}", map.source,
+                        frames_since_title / since, view.x, view.y, view.heading);
         sdl().SetWindowTitle(window.get(), title.c_str());
         title_time = now;
         frames_since_title = 0;
@@ -277,13 +279,15 @@ void run_maze(const MazeCliOptions& opt) {
     throw UsageError(std::string("maze: ") + e.what());
   }
   if (width > 16384 || height > 16384) throw UsageError("maze: --size: at most 16384 pixels a side");
-  if (!(opt.hfov > 0 && opt.hfov < 180)) throw UsageError("maze: --hfov: expected an angle between 0 and 180");
+  if (!(opt.hfov > 0 && opt.hfov < 180))
+    throw UsageError("maze: --hfov: expected an angle between 0 and 180");
   if (!(std::abs(opt.pitch) < 85)) throw UsageError("maze: --pitch: expected an angle between -85 and 85");
   if (opt.threads < 0) throw UsageError("maze: --threads: expected a positive count");
   if (opt.frames < 0) throw UsageError("maze: --frames: expected a positive count");
   if (opt.open != -1 && !(opt.open >= 0 && opt.open <= 1)) throw UsageError("maze: --open: expected 0 to 1");
   if (opt.play && opt.frames > 0) throw UsageError("maze: --play and --frames: choose one");
-  if (!std::isnan(opt.facing) && !std::isfinite(opt.facing)) throw UsageError("maze: --facing: expected a finite angle");
+  if (!std::isnan(opt.facing) && !std::isfinite(opt.facing))
+    throw UsageError("maze: --facing: expected a finite angle");
   double x = 0, y = 0;
   if (!opt.at.empty()) parse_at(opt.at, x, y);
   std::optional<tbb::global_control> limit;
@@ -305,7 +309,8 @@ void run_maze(const MazeCliOptions& opt) {
   view.pitch = opt.pitch;
   const int ci = static_cast<int>(std::floor(view.x)), cj = static_cast<int>(std::floor(view.y));
   if (!map.inside(ci, cj))
-    throw UsageError(fmt::format("maze: --at: {},{} is outside the {}x{} map", view.x, view.y, map.width, map.height));
+    throw UsageError(
+        fmt::format("maze: --at: {},{} is outside the {}x{} map", view.x, view.y, map.width, map.height));
   if (map.at(ci, cj).kind == maze::CellKind::kSolid)
     throw UsageError(fmt::format("maze: --at: {},{} is inside a wall (cell {},{})", view.x, view.y, ci, cj));
 
@@ -315,7 +320,7 @@ void run_maze(const MazeCliOptions& opt) {
   }
   maze::Frame frame;
   frame.keep_depth = !opt.depth.empty() || opt.frames == 0;
-  if (opt.frames > 0) {  // the benchmark: N frames turning once around, no files
+  if (opt.frames > 0) {                             // the benchmark: N frames turning once around, no files
     maze::render(map, view, width, height, frame);  // warm: pages touched, textures cached
     const auto t0 = Clock::now();
     const double cpu0 = cpu_seconds();
@@ -344,10 +349,12 @@ void run_maze(const MazeCliOptions& opt) {
                                                 {"ratio_to_fill", per_frame / fill}}
                              .dump());
     } else {
-      fmt::print("{} frames of {}x{} in {:.3f} s: {:.1f} frames/s, {:.3f} ms a frame ({:.2f}x writing the frame once, "
-                 "{:.3f} ms)\n",
-                 opt.frames, width, height, seconds, opt.frames / seconds, per_frame * 1e3, per_frame / fill,
-                 fill * 1e3);
+      fmt::print(
+          "{} frames of {}x{} in {:.3f} s: {:.1f} frames/s, {:.3f} ms a frame ({:.2f}x writing the frame "
+          "once, "
+          "{:.3f} ms)\n",
+          opt.frames, width, height, seconds, opt.frames / seconds, per_frame * 1e3, per_frame / fill,
+          fill * 1e3);
     }
     return;
   }
@@ -365,7 +372,10 @@ void run_maze(const MazeCliOptions& opt) {
     for (const maze::ColumnHits& c : maze::cast_columns(map, view, width, height)) {
       nlohmann::ordered_json col;
       if (!c.hit) {
-        col = {{"cell", nullptr}, {"side", nullptr}, {"distance", nullptr}, {"u", nullptr},
+        col = {{"cell", nullptr},
+               {"side", nullptr},
+               {"distance", nullptr},
+               {"u", nullptr},
                {"behind", nlohmann::ordered_json::array()}};
       } else {
         col = hit_json(c.first);
@@ -374,12 +384,8 @@ void run_maze(const MazeCliOptions& opt) {
       }
       columns.push_back(std::move(col));
     }
-    nlohmann::ordered_json j{{"size", {width, height}},
-                             {"at", {view.x, view.y}},
-                             {"facing", view.heading},
-                             {"hfov", view.hfov},
-                             {"pitch", view.pitch},
-                             {"seconds", seconds}};
+    nlohmann::ordered_json j{{"size", {width, height}}, {"at", {view.x, view.y}}, {"facing", view.heading},
+                             {"hfov", view.hfov},       {"pitch", view.pitch},    {"seconds", seconds}};
     if (picture) j["output"] = output;
     if (!opt.depth.empty()) j["depth_scale"] = depth_scale;
     j["columns"] = std::move(columns);
@@ -394,7 +400,8 @@ void run_maze(const MazeCliOptions& opt) {
 
 void add_maze_command(CLI::App& app) {
   auto opt = std::make_shared<MazeCliOptions>();
-  CLI::App* cmd = app.add_subcommand("maze", "Grid ray casting (Wolfenstein 3D style): a frame, a benchmark or a game");
+  CLI::App* cmd =
+      app.add_subcommand("maze", "Grid ray casting (Wolfenstein 3D style): a frame, a benchmark or a game");
   cmd->add_option("map", opt->map, "Map: a text map, or a Tiled .tmj");
   cmd->add_option("-o,--output", opt->output, "Output PNG (- for standard output; default: MAP.png)");
   cmd->add_option("--size", opt->size, "Image size WIDTHxHEIGHT (default 800x600)");
@@ -407,7 +414,8 @@ void add_maze_command(CLI::App& app) {
   cmd->add_option("--frames", opt->frames, "Benchmark: render N frames (a full turn) and print the rate");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
   cmd->add_option("--write-textures", opt->write_textures, "Write the built-in textures as PNGs into DIR");
-  cmd->add_flag("--play", opt->play, "Open a window: WASD/arrows, mouse look, space opens doors, M the minimap");
+  cmd->add_flag("--play", opt->play,
+                "Open a window: WASD/arrows, mouse look, space opens doors, M the minimap");
   cmd->add_flag("--json", opt->json, "Print the columns' wall hits (or the benchmark's figures) as JSON");
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--quiet", opt->quiet, "Print nothing but errors");

@@ -7,9 +7,9 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
@@ -156,8 +156,9 @@ void play(const Terrain& terrain, const TerrainCamera& home, TerrainRenderOption
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
   } session;
-  std::unique_ptr<SDL_Window, SdlDeleter> window(sdl().CreateWindow(
-      "raycast terrain", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, ro.width, ro.height, SDL_WINDOW_SHOWN));
+  std::unique_ptr<SDL_Window, SdlDeleter> window(sdl().CreateWindow("raycast terrain", SDL_WINDOWPOS_CENTERED,
+                                                                    SDL_WINDOWPOS_CENTERED, ro.width,
+                                                                    ro.height, SDL_WINDOW_SHOWN));
   if (!window) throw Error(fmt::format("terrain: cannot open a window: {}", sdl().GetError()));
   std::unique_ptr<SDL_Renderer, SdlDeleter> renderer(sdl().CreateRenderer(window.get(), -1, 0));
   if (!renderer) renderer.reset(sdl().CreateRenderer(window.get(), -1, SDL_RENDERER_SOFTWARE));
@@ -187,7 +188,8 @@ void play(const Terrain& terrain, const TerrainCamera& home, TerrainRenderOption
           held.insert(e.key.keysym.sym);
           if (e.key.keysym.sym == SDLK_ESCAPE) quit = true;
           if (e.key.keysym.sym == SDLK_x)
-            ro.method = ro.method == TerrainMethod::kExact ? TerrainMethod::kVoxelSpace : TerrainMethod::kExact;
+            ro.method =
+                ro.method == TerrainMethod::kExact ? TerrainMethod::kVoxelSpace : TerrainMethod::kExact;
           if (e.key.keysym.sym == SDLK_r) cam = home;
           break;
         case SDL_KEYUP:
@@ -287,15 +289,20 @@ void run_terrain(const TerrainCliOptions& opt) {
     throw UsageError("terrain: --generate: expected a size of 2 to 16384 samples");
   if (opt.generate != 0 && !opt.color.empty())
     throw UsageError("terrain: --color goes with a height map file, not --generate");
-  if (!(opt.fov > 0 && opt.fov < 180)) throw UsageError("terrain: --fov: expected an angle between 0 and 180");
+  if (!(opt.fov > 0 && opt.fov < 180))
+    throw UsageError("terrain: --fov: expected an angle between 0 and 180");
   if (!(std::abs(opt.pitch) < 90)) throw UsageError("terrain: --pitch: expected an angle between -90 and 90");
   if (!(std::abs(opt.roll) < 90)) throw UsageError("terrain: --roll: expected an angle between -90 and 90");
   if (!std::isfinite(opt.facing)) throw UsageError("terrain: --facing: expected an angle in degrees");
-  if (!(opt.cell > 0) || !std::isfinite(opt.cell)) throw UsageError("terrain: --cell: expected a positive size in metres");
+  if (!(opt.cell > 0) || !std::isfinite(opt.cell))
+    throw UsageError("terrain: --cell: expected a positive size in metres");
   if (!std::isfinite(opt.height_scale)) throw UsageError("terrain: --height-scale: expected a number");
-  if (!(opt.far >= 0) || !std::isfinite(opt.far)) throw UsageError("terrain: --far: expected a positive distance");
-  if (!(opt.step > 0) || !std::isfinite(opt.step)) throw UsageError("terrain: --step: expected a positive number of cells");
-  if (!(opt.lod >= 0) || !std::isfinite(opt.lod)) throw UsageError("terrain: --lod: expected a growth of 0 or more");
+  if (!(opt.far >= 0) || !std::isfinite(opt.far))
+    throw UsageError("terrain: --far: expected a positive distance");
+  if (!(opt.step > 0) || !std::isfinite(opt.step))
+    throw UsageError("terrain: --step: expected a positive number of cells");
+  if (!(opt.lod >= 0) || !std::isfinite(opt.lod))
+    throw UsageError("terrain: --lod: expected a growth of 0 or more");
   if (opt.threads < 0) throw UsageError("terrain: --threads: expected a positive count");
   if (opt.frames < 0) throw UsageError("terrain: --frames: expected a positive count");
   if (opt.frames > 0 && !opt.json && !opt.play)
@@ -387,8 +394,9 @@ void run_terrain(const TerrainCliOptions& opt) {
 
   const TerrainFrame frame = terrain.render(cam, ro);
   const std::string output =
-      opt.output.empty() ? (opt.generate != 0 ? "terrain.png" : default_output(opt.map, ".png", "terrain.png"))
-                         : opt.output;
+      opt.output.empty()
+          ? (opt.generate != 0 ? "terrain.png" : default_output(opt.map, ".png", "terrain.png"))
+          : opt.output;
   write_terrain_png(output, frame);
   double depth_scale = 0;
   if (!opt.depth.empty()) depth_scale = write_terrain_depth(opt.depth, frame);
@@ -411,9 +419,10 @@ void run_terrain(const TerrainCliOptions& opt) {
     if (!opt.depth.empty()) j["depth_scale"] = depth_scale;
     fmt::print(output == "-" ? stderr : stdout, "{}\n", j.dump());
   } else if (opt.verbose) {
-    fmt::print(stderr, "raycast: {} {}x{} in {:.3f} s ({} rays, {:.2f} Mrays/s) -> {}; map loaded in {:.3f} s\n",
-               method_name(ro.method), frame.width, frame.height, frame.seconds, frame.rays, rate / 1e6, output,
-               load_s);
+    fmt::print(stderr,
+               "raycast: {} {}x{} in {:.3f} s ({} rays, {:.2f} Mrays/s) -> {}; map loaded in {:.3f} s\n",
+               method_name(ro.method), frame.width, frame.height, frame.seconds, frame.rays, rate / 1e6,
+               output, load_s);
   }
 }
 
@@ -422,31 +431,38 @@ void run_terrain(const TerrainCliOptions& opt) {
 void add_terrain_command(CLI::App& app) {
   auto opt = std::make_shared<TerrainCliOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "terrain", "Draw a height map: Comanche's Voxel Space columns, or exact rays (--exact); --play flies over it");
+      "terrain",
+      "Draw a height map: Comanche's Voxel Space columns, or exact rays (--exact); --play flies over it");
   cmd->add_option("map", opt->map, "Height map: PNG (8/16-bit grey), GeoTIFF or SRTM .hgt");
-  cmd->add_option("--generate", opt->generate, "Make a SIZE x SIZE map (diamond-square) instead of reading one");
+  cmd->add_option("--generate", opt->generate,
+                  "Make a SIZE x SIZE map (diamond-square) instead of reading one");
   cmd->add_option("--seed", opt->seed, "Seed for --generate (default 1)");
-  cmd->add_option("--color", opt->color, "Colour map (PNG of the map's size); default: height bands and slope");
+  cmd->add_option("--color", opt->color,
+                  "Colour map (PNG of the map's size); default: height bands and slope");
   cmd->add_option("--cell", opt->cell, "Metres between samples of a PNG or --generate (default 1)");
   cmd->add_option("--height-scale", opt->height_scale, "Metres per PNG code (default 1)");
   cmd->add_option("-o,--output", opt->output, "Output PNG (- for standard output; default: MAP.png)");
   cmd->add_option("--size", opt->size, "Frame size WIDTHxHEIGHT (default 800x600)");
   cmd->add_option("--at", opt->at, "Eye X,Y,Z in metres (default: above the south edge's middle)");
-  cmd->add_option("--facing", opt->facing, "Heading, degrees counter-clockwise from +x (east); default 90 (north)");
+  cmd->add_option("--facing", opt->facing,
+                  "Heading, degrees counter-clockwise from +x (east); default 90 (north)");
   cmd->add_option("--pitch", opt->pitch, "Degrees, positive looks up (default 0)");
   cmd->add_option("--roll", opt->roll, "Degrees, positive banks right (default 0)");
   cmd->add_option("--fov", opt->fov, "Vertical field of view, degrees (default 60)");
   cmd->add_flag("--exact", opt->exact, "Exact rays against the bilinear surface, with sun shadows");
   cmd->add_option("--depth", opt->depth, "Write the distance along each pixel's ray (.pfm, or .png 16-bit)");
   cmd->add_option("--outside", opt->outside, "Beyond the map: void (nothing), clamp or wrap (default void)");
-  cmd->add_option("--far", opt->far, "Farthest horizontal distance drawn, metres (default 1.5 x the diagonal)");
+  cmd->add_option("--far", opt->far,
+                  "Farthest horizontal distance drawn, metres (default 1.5 x the diagonal)");
   cmd->add_option("--fog", opt->fog, "on or off (default on)");
   cmd->add_option("--shadows", opt->shadows, "Sun shadows: on or off (default on)");
   cmd->add_option("--sun", opt->sun, "AZIMUTH,ELEVATION of the sun in degrees (default 135,35)");
   cmd->add_option("--step", opt->step, "Voxel Space: the first step along a column's ray, cells (default 1)");
   cmd->add_option("--lod", opt->lod, "Voxel Space: the step's growth per metre of distance (default 0.004)");
-  cmd->add_option("--mipmaps", opt->mipmaps, "Voxel Space: sample mip levels matched to the step (default on)");
-  cmd->add_option("--frames", opt->frames, "Benchmark: N frames of a flight (with --json, or in the --play window)");
+  cmd->add_option("--mipmaps", opt->mipmaps,
+                  "Voxel Space: sample mip levels matched to the step (default on)");
+  cmd->add_option("--frames", opt->frames,
+                  "Benchmark: N frames of a flight (with --json, or in the --play window)");
   cmd->add_flag("--play", opt->play, "Fly over the map in a window (keys WASD/arrows, Q/E, mouse, X: exact)");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
   cmd->add_option("--max-size", opt->max_size, "Largest width or height accepted (default 16384)");

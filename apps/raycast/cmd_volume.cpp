@@ -44,7 +44,8 @@ Mode parse_mode(const std::string& m) {
   if (m == "minip") return Mode::kMinip;
   if (m == "average") return Mode::kAverage;
   if (m == "iso") return Mode::kIso;
-  throw UsageError(fmt::format("volume: --mode: expected composite, shaded, mip, minip, average or iso, found '{}'", m));
+  throw UsageError(
+      fmt::format("volume: --mode: expected composite, shaded, mip, minip, average or iso, found '{}'", m));
 }
 
 bool grey_mode(Mode m) { return m == Mode::kMip || m == Mode::kMinip || m == Mode::kAverage; }
@@ -63,7 +64,8 @@ void parse_camera6(const std::string& text, Camera& cam) {
       used = 0;
     }
     if (part.empty() || used != part.size() || !std::isfinite(x))
-      throw UsageError(fmt::format("volume: --camera: expected EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
+      throw UsageError(fmt::format(
+          "volume: --camera: expected EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
     v.push_back(x);
     pos = comma + 1;
   }
@@ -78,8 +80,10 @@ void parse_camera6(const std::string& text, Camera& cam) {
 
 // "k=40" (a voxel index along i, j or k) or "z=12.5mm" (a world plane).
 void parse_slice(const std::string& s, int& axis, bool& world, double& where) {
-  const std::string err =
-      fmt::format("volume: --slice: expected i=N, j=N, k=N (a voxel index) or x=MM, y=MM, z=MM followed by mm, found '{}'", s);
+  const std::string err = fmt::format(
+      "volume: --slice: expected i=N, j=N, k=N (a voxel index) or x=MM, y=MM, z=MM followed by mm, found "
+      "'{}'",
+      s);
   if (s.size() < 3 || s[1] != '=') throw UsageError(err);
   const std::string ax = "ijkxyz";
   const size_t a = ax.find(s[0]);
@@ -97,12 +101,14 @@ void parse_slice(const std::string& s, int& axis, bool& world, double& where) {
   } catch (const std::exception&) {
     throw UsageError(err);
   }
-  if (used != num.size() || !std::isfinite(where) || (!world && where != std::floor(where))) throw UsageError(err);
+  if (used != num.size() || !std::isfinite(where) || (!world && where != std::floor(where)))
+    throw UsageError(err);
 }
 
 Vec3 parse_spacing(const std::string& s) {
   const Vec3 v = parse_vec3(s, "volume: --raw-spacing");
-  if (!(v.x > 0 && v.y > 0 && v.z > 0)) throw UsageError("volume: --raw-spacing: expected three positive sizes in mm");
+  if (!(v.x > 0 && v.y > 0 && v.z > 0))
+    throw UsageError("volume: --raw-spacing: expected three positive sizes in mm");
   return v;
 }
 
@@ -116,7 +122,6 @@ struct Warnings {
   }
 };
 
-
 void run_volume(const VolumeCliOptions& opt) {
   // Usage first, before any file is read.
   const Mode mode = parse_mode(opt.mode);
@@ -128,22 +133,28 @@ void run_volume(const VolumeCliOptions& opt) {
   }
   if (opt.threads < 0) throw UsageError("volume: --threads: expected a positive count");
   if (opt.frames < 0) throw UsageError("volume: --frames: expected a positive count");
-  if (opt.frames > 0 && !opt.json) throw UsageError("volume: --frames N is the benchmark mode: give --json too");
-  if (opt.step < 0 || !std::isfinite(opt.step)) throw UsageError("volume: --step: expected a positive length in mm");
+  if (opt.frames > 0 && !opt.json)
+    throw UsageError("volume: --frames N is the benchmark mode: give --json too");
+  if (opt.step < 0 || !std::isfinite(opt.step))
+    throw UsageError("volume: --step: expected a positive length in mm");
   if (opt.window && !(*opt.window > 0)) throw UsageError("volume: --window: expected a positive width");
   if (opt.window.has_value() != opt.level.has_value())
     throw UsageError("volume: give --window and --level together");
-  if (mode == Mode::kIso && !opt.iso && !opt.measure) throw UsageError("volume: --mode iso needs --iso VALUE");
-  if (opt.measure && !opt.iso) throw UsageError("volume: --measure needs --iso VALUE (the region above it is measured)");
+  if (mode == Mode::kIso && !opt.iso && !opt.measure)
+    throw UsageError("volume: --mode iso needs --iso VALUE");
+  if (opt.measure && !opt.iso)
+    throw UsageError("volume: --measure needs --iso VALUE (the region above it is measured)");
   if (opt.density < 0) throw UsageError("volume: --density: expected a positive density in g/cm³");
-  if (!(opt.tolerance > 0 && opt.tolerance < 1)) throw UsageError("volume: --tolerance: expected 0 < tolerance < 1");
+  if (!(opt.tolerance > 0 && opt.tolerance < 1))
+    throw UsageError("volume: --tolerance: expected 0 < tolerance < 1");
   if (opt.fov <= 0 || opt.fov >= 180) throw UsageError("volume: --fov: expected an angle between 0 and 180");
   if (opt.projection != "" && opt.projection != "perspective" && opt.projection != "ortho")
     throw UsageError("volume: --projection: expected perspective or ortho");
   int view_axis = -1;
   if (!opt.view.empty()) {
     if (opt.view.size() != 1 || std::string("xyz").find(opt.view[0]) == std::string::npos)
-      throw UsageError(fmt::format("volume: --view: expected x, y or z (the voxel axis i, j or k), found '{}'", opt.view));
+      throw UsageError(
+          fmt::format("volume: --view: expected x, y or z (the voxel axis i, j or k), found '{}'", opt.view));
     view_axis = static_cast<int>(std::string("xyz").find(opt.view[0]));
     if (!opt.camera.empty()) throw UsageError("volume: give --view or --camera, not both");
   }
@@ -154,8 +165,7 @@ void run_volume(const VolumeCliOptions& opt) {
   Camera cam_flag;
   if (!opt.camera.empty()) parse_camera6(opt.camera, cam_flag);
   const bool have_input = !opt.input.empty();
-  if (have_input == (opt.phantom > 0))
-    throw UsageError("volume: give a scan file or --phantom N (not both)");
+  if (have_input == (opt.phantom > 0)) throw UsageError("volume: give a scan file or --phantom N (not both)");
   if (opt.phantom != 0 && (opt.phantom < 2 || opt.phantom > 1024))
     throw UsageError("volume: --phantom: expected a size from 2 to 1024");
   if (opt.play) throw UsageError("volume: --play is not built yet (use --frames N --json to benchmark)");
@@ -175,7 +185,8 @@ void run_volume(const VolumeCliOptions& opt) {
       raw.nx = std::stoi(opt.raw_size.substr(0, x1), &u1);
       raw.ny = std::stoi(opt.raw_size.substr(x1 + 1, x2 - x1 - 1), &u2);
       raw.nz = std::stoi(opt.raw_size.substr(x2 + 1), &u3);
-      if (u1 != x1 || u2 != x2 - x1 - 1 || u3 != opt.raw_size.size() - x2 - 1 || raw.nx < 1 || raw.ny < 1 || raw.nz < 1)
+      if (u1 != x1 || u2 != x2 - x1 - 1 || u3 != opt.raw_size.size() - x2 - 1 || raw.nx < 1 || raw.ny < 1 ||
+          raw.nz < 1)
         throw std::invalid_argument("x");
     } catch (const std::exception&) {
       throw UsageError(fmt::format("volume: --raw-size: expected NXxNYxNZ, found '{}'", opt.raw_size));
@@ -194,11 +205,10 @@ void run_volume(const VolumeCliOptions& opt) {
     warnings.warn(fmt::format("{}: {} volumes in the file; rendering the first (--volume K for another)",
                               vol.source, vol.volumes));
   if (opt.verbose && !opt.json)
-    fmt::print(stderr, "volume: {} {}x{}x{} {} spacing {:.4g} x {:.4g} x {:.4g} mm\n", vol.source, vol.nx, vol.ny,
-               vol.nz, vol.voxel_type, vol.spacing(0), vol.spacing(1), vol.spacing(2));
+    fmt::print(stderr, "volume: {} {}x{}x{} {} spacing {:.4g} x {:.4g} x {:.4g} mm\n", vol.source, vol.nx,
+               vol.ny, vol.nz, vol.voxel_type, vol.spacing(0), vol.spacing(1), vol.spacing(2));
   if (!opt.save.empty()) {
-    write_nifti(opt.save, vol, opt.save_type, 1.0,
-                opt.save_type == "uint16" ? -1024.0 : 0.0);
+    write_nifti(opt.save, vol, opt.save_type, 1.0, opt.save_type == "uint16" ? -1024.0 : 0.0);
     if (opt.output.empty() && opt.slice.empty() && !opt.measure) return;
   }
   std::optional<Scene> clip;
@@ -233,7 +243,8 @@ void run_volume(const VolumeCliOptions& opt) {
       j["warnings"] = warnings.list;
       fmt::print("{}\n", j.dump(2));
     } else {
-      fmt::print("volume    {:.10g} ± {:.2g} mm³ ({:.6g} ml)\n", m.volume.value, m.volume.error, m.volume.value / 1000);
+      fmt::print("volume    {:.10g} ± {:.2g} mm³ ({:.6g} ml)\n", m.volume.value, m.volume.error,
+                 m.volume.value / 1000);
       if (opt.density > 0) fmt::print("mass      {:.10g} ± {:.2g} g\n", m.mass.value, m.mass.error);
       fmt::print("errors    quadrature {:.2g}, sampling {:.2g} mm³{}\n", m.quadrature_error, m.sampling_error,
                  m.converged ? "" : " (not converged)");
@@ -243,15 +254,16 @@ void run_volume(const VolumeCliOptions& opt) {
   }
 
   const std::string out = !opt.output.empty() ? opt.output
-                          : have_input       ? default_output(opt.input, ".png", "volume.png")
-                                             : "phantom.png";
+                          : have_input        ? default_output(opt.input, ".png", "volume.png")
+                                              : "phantom.png";
   if (slice_axis >= 0) {
     const Slice s = slice_world ? world_slice(vol, slice_axis, slice_at)
                                 : index_slice(vol, slice_axis, static_cast<int>(slice_at));
     write_grey(out, s.width, s.height, s.values, window, level);
     if (!opt.values.empty()) write_values_pfm(opt.values, s.width, s.height, s.values);
     if (opt.json) {
-      nlohmann::json j{{"output", out}, {"width", s.width}, {"height", s.height}, {"window", window}, {"level", level}};
+      nlohmann::json j{
+          {"output", out}, {"width", s.width}, {"height", s.height}, {"window", window}, {"level", level}};
       j["warnings"] = warnings.list;
       fmt::print("{}\n", j.dump(2));
     }
@@ -287,7 +299,8 @@ void run_volume(const VolumeCliOptions& opt) {
     }
   }
   if (opt.step > 0 && opt.step > 2 * std::max({vol.spacing(0), vol.spacing(1), vol.spacing(2)}))
-    warnings.warn(fmt::format("--step {} mm is more than twice the voxel size: details will be missed", opt.step));
+    warnings.warn(
+        fmt::format("--step {} mm is more than twice the voxel size: details will be missed", opt.step));
   const Renderer renderer(vol);
   if (opt.frames > 0) {
     // The benchmark: N pictures, orbiting one degree per frame.
@@ -300,10 +313,10 @@ void run_volume(const VolumeCliOptions& opt) {
       samples += renderer.render(ro2).samples;
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    nlohmann::json j{{"frames", opt.frames},       {"seconds", secs},
-                     {"fps", opt.frames / secs},   {"ms_per_frame", 1000 * secs / opt.frames},
-                     {"width", width},             {"height", height},
-                     {"samples", samples},         {"mode", opt.mode},
+    nlohmann::json j{{"frames", opt.frames},     {"seconds", secs},
+                     {"fps", opt.frames / secs}, {"ms_per_frame", 1000 * secs / opt.frames},
+                     {"width", width},           {"height", height},
+                     {"samples", samples},       {"mode", opt.mode},
                      {"threads", opt.threads}};
     if (view_axis < 0)
       j["camera"] = {{"eye", {first.eye.x, first.eye.y, first.eye.z}},
@@ -324,8 +337,13 @@ void run_volume(const VolumeCliOptions& opt) {
   if (!opt.values.empty()) write_values_pfm(opt.values, r.width, r.height, r.values);
   if (!opt.depth.empty()) write_values_pfm(opt.depth, r.width, r.height, r.depth);
   if (opt.json) {
-    nlohmann::json j{{"output", out},     {"width", r.width},     {"height", r.height}, {"mode", opt.mode},
-                     {"samples", r.samples}, {"seconds", r.seconds}, {"dims", {vol.nx, vol.ny, vol.nz}},
+    nlohmann::json j{{"output", out},
+                     {"width", r.width},
+                     {"height", r.height},
+                     {"mode", opt.mode},
+                     {"samples", r.samples},
+                     {"seconds", r.seconds},
+                     {"dims", {vol.nx, vol.ny, vol.nz}},
                      {"spacing", {vol.spacing(0), vol.spacing(1), vol.spacing(2)}}};
     if (grey_mode(mode)) {
       j["window"] = window;
@@ -342,11 +360,15 @@ void run_volume(const VolumeCliOptions& opt) {
 
 void add_volume_command(CLI::App& app) {
   auto opt = std::make_shared<VolumeCliOptions>();
-  CLI::App* cmd = app.add_subcommand("volume", "Render, slice and measure CT / MRI scans (volume ray casting)");
-  cmd->add_option("input", opt->input, "A scan: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd (or raw with --raw-size)");
-  cmd->add_option("--phantom", opt->phantom, "Use the 3-D Shepp-Logan phantom of N^3 voxels instead of a file");
+  CLI::App* cmd =
+      app.add_subcommand("volume", "Render, slice and measure CT / MRI scans (volume ray casting)");
+  cmd->add_option("input", opt->input,
+                  "A scan: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd (or raw with --raw-size)");
+  cmd->add_option("--phantom", opt->phantom,
+                  "Use the 3-D Shepp-Logan phantom of N^3 voxels instead of a file");
   cmd->add_option("--raw-size", opt->raw_size, "Raw voxels: NXxNYxNZ");
-  cmd->add_option("--raw-type", opt->raw_type, "Raw voxels: uint8 int8 uint16 int16 uint32 int32 float32 float64");
+  cmd->add_option("--raw-type", opt->raw_type,
+                  "Raw voxels: uint8 int8 uint16 int16 uint32 int32 float32 float64");
   cmd->add_option("--raw-spacing", opt->raw_spacing, "Raw voxels: spacing X,Y,Z in mm");
   cmd->add_option("--raw-endian", opt->raw_endian, "Raw voxels: little or big");
   cmd->add_option("--raw-offset", opt->raw_offset, "Raw voxels: bytes to skip");
@@ -372,13 +394,15 @@ void add_volume_command(CLI::App& app) {
   cmd->add_option("--camera", opt->camera, "EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z in mm");
   cmd->add_option("--projection", opt->projection, "perspective or ortho");
   cmd->add_option("--fov", opt->fov, "Vertical field of view in degrees (default 30)");
-  cmd->add_option("--heading", opt->heading, "Automatic camera: heading of the view direction (degrees, 0 = +x)");
+  cmd->add_option("--heading", opt->heading,
+                  "Automatic camera: heading of the view direction (degrees, 0 = +x)");
   cmd->add_option("--pitch", opt->pitch, "Automatic camera: pitch (degrees; positive looks up)");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
   cmd->add_option("--frames", opt->frames, "Benchmark: render N frames (with --json)");
   cmd->add_flag("--measure", opt->measure, "Report the volume of the region above --iso (inside --clip)");
   cmd->add_option("--density", opt->density, "With --measure: density in g/cm^3 for a mass");
-  cmd->add_option("--tolerance", opt->tolerance, "With --measure: relative tolerance of the quadrature (default 1e-3)");
+  cmd->add_option("--tolerance", opt->tolerance,
+                  "With --measure: relative tolerance of the quadrature (default 1e-3)");
   cmd->add_flag("--play", opt->play, "Open a window (not built yet)");
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->add_flag("--verbose", opt->verbose, "Say more");

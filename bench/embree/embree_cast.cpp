@@ -188,11 +188,11 @@ Geometry collect(const raycast::Scene& scene) {
       case PrimitiveType::kCylinder: {
         const double s = similarity_scale(m);
         const Vec3 a = m.point({0, 0, 0}), b = m.point({0, 0, prim.params.cylinder.height});
-        g.cone_vertices.insert(
-            g.cone_vertices.end(),
-            {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z),
-             static_cast<float>(prim.params.cylinder.r_bottom * s), static_cast<float>(b.x), static_cast<float>(b.y),
-             static_cast<float>(b.z), static_cast<float>(prim.params.cylinder.r_top * s)});
+        g.cone_vertices.insert(g.cone_vertices.end(),
+                               {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z),
+                                static_cast<float>(prim.params.cylinder.r_bottom * s),
+                                static_cast<float>(b.x), static_cast<float>(b.y), static_cast<float>(b.z),
+                                static_cast<float>(prim.params.cylinder.r_top * s)});
         break;
       }
       default:

@@ -50,7 +50,9 @@ int error_table(const std::string& picture_prefix) {
   };
   const std::vector<Setting> settings{{0.25, 0.0005}, {0.5, 0.001}, {1, 0.002}, {1, 0.004}, {1, 0.008},
                                       {1, 0.012},     {1, 0.016},   {1, 0.03},  {2, 0.016}, {4, 0.03}};
-  fmt::print("| map | step (cells) | lod | mean depth error | 99th percentile | pixels differing (>1 % or hit/miss) | hit/miss only |\n");
+  fmt::print(
+      "| map | step (cells) | lod | mean depth error | 99th percentile | pixels differing (>1 % or hit/miss) "
+      "| hit/miss only |\n");
   fmt::print("|---|---|---|---|---|---|---|\n");
   for (const uint64_t seed : {1u, 2u, 3u}) {
     const Terrain t = Terrain::generate(1024, seed, 1.0);
@@ -93,7 +95,8 @@ int error_table(const std::string& picture_prefix) {
       fmt::print("| seed {} | {} | {} | {:.2f} % | {:.2f} % | {:.2f} % | {:.2f} % |\n", seed, s.step, s.lod,
                  100 * mean, 100 * p99, 100 * differ / n, 100 * hit_miss / n);
       if (!picture_prefix.empty() && seed == 1)
-        write_terrain_png(fmt::format("{}-step{}-lod{}.png", picture_prefix, s.step, s.lod), side_by_side(exact, col));
+        write_terrain_png(fmt::format("{}-step{}-lod{}.png", picture_prefix, s.step, s.lod),
+                          side_by_side(exact, col));
     }
   }
   return 0;
@@ -103,7 +106,8 @@ int scaling(int frames) {
   // The same 8192 m square at every size (cell = 8192 m / side), the same eye.
   const double extent = 8192;
   fmt::print(
-      "| map side | cell (m) | Mrays/s | ns per ray | ns per ray / log2(side) | blocks visited per ray | visits / log2(side) |\n"
+      "| map side | cell (m) | Mrays/s | ns per ray | ns per ray / log2(side) | blocks visited per ray | "
+      "visits / log2(side) |\n"
       "|---|---|---|---|---|---|---|\n");
   for (int side : {512, 1024, 2048, 4096, 8192}) {
     const Terrain t = Terrain::generate(side, 11, extent / side);

@@ -20,7 +20,9 @@ struct Texture {
   std::string name;
   int width = 0, height = 0;
   std::vector<uint32_t> texels;  // R | G << 8 | B << 16 | A << 24
-  uint32_t at(int u, int v) const { return texels[static_cast<size_t>(u) * static_cast<size_t>(height) + static_cast<size_t>(v)]; }
+  uint32_t at(int u, int v) const {
+    return texels[static_cast<size_t>(u) * static_cast<size_t>(height) + static_cast<size_t>(v)];
+  }
 };
 
 /// What stands in a cell.
@@ -70,14 +72,16 @@ struct Map {
   std::vector<Sprite> sprites;
   Pose start{1.5, 1.5, 0};
   bool has_start = false;
-  double fog = 0.08;  // shading: brightness 1 / (1 + fog * distance)
+  double fog = 0.08;          // shading: brightness 1 / (1 + fog * distance)
   uint32_t sky = 0xff000000;  // what a ray that leaves the map shows
   /// Located messages about things that are legal but likely mistakes (a
   /// legend entry for a character the map does not use); --strict fails on them.
   std::vector<std::string> warnings;
 
   bool inside(int i, int j) const { return i >= 0 && j >= 0 && i < width && j < height; }
-  Cell& at(int i, int j) { return cells[static_cast<size_t>(j) * static_cast<size_t>(width) + static_cast<size_t>(i)]; }
+  Cell& at(int i, int j) {
+    return cells[static_cast<size_t>(j) * static_cast<size_t>(width) + static_cast<size_t>(i)];
+  }
   const Cell& at(int i, int j) const {
     return cells[static_cast<size_t>(j) * static_cast<size_t>(width) + static_cast<size_t>(i)];
   }

@@ -29,18 +29,19 @@ enum class TerrainMethod : uint8_t {
 };
 
 struct TerrainLoadOptions {
-  double cell = 1;           ///< metres between samples (PNG); a GeoTIFF/.hgt's own cell wins
-  double height_scale = 1;   ///< metres per PNG code; a GeoTIFF/.hgt's own scale wins
-  bool cell_given = false, height_scale_given = false;  ///< set on the command line (warned about when the file's win)
-  std::string color;         ///< optional colour map (PNG, the height map's size)
+  double cell = 1;          ///< metres between samples (PNG); a GeoTIFF/.hgt's own cell wins
+  double height_scale = 1;  ///< metres per PNG code; a GeoTIFF/.hgt's own scale wins
+  bool cell_given = false,
+       height_scale_given = false;             ///< set on the command line (warned about when the file's win)
+  std::string color;                           ///< optional colour map (PNG, the height map's size)
   uint64_t max_samples = 16384ull * 16384ull;  ///< larger maps are refused before allocation
 };
 
 /// What was loaded, and what had to be repaired.
 struct TerrainInfo {
-  std::string source;                 ///< the file, or "generated N seed S"
-  int columns = 0, rows = 0;          ///< samples east-west, north-south
-  double cell_x = 1, cell_y = 1;      ///< metres between samples along x (east) and y (north)
+  std::string source;             ///< the file, or "generated N seed S"
+  int columns = 0, rows = 0;      ///< samples east-west, north-south
+  double cell_x = 1, cell_y = 1;  ///< metres between samples along x (east) and y (north)
   double min_height = 0, max_height = 0;
   bool geographic = false;            ///< the file's cells were degrees (converted to metres)
   bool has_color = false;             ///< a colour map was given
@@ -59,15 +60,15 @@ struct TerrainRenderOptions {
   int width = 800, height = 600;
   TerrainMethod method = TerrainMethod::kVoxelSpace;
   TerrainOutside outside = TerrainOutside::kVoid;
-  double far = 0;              ///< farthest horizontal distance drawn, metres (0: 1.5 × the map's diagonal)
-  bool fog = true;             ///< fade to the sky towards `far`
-  bool shadows = true;         ///< sun shadows (exact per pixel; baked into Voxel Space's colours)
+  double far = 0;       ///< farthest horizontal distance drawn, metres (0: 1.5 × the map's diagonal)
+  bool fog = true;      ///< fade to the sky towards `far`
+  bool shadows = true;  ///< sun shadows (exact per pixel; baked into Voxel Space's colours)
   double sun_azimuth_deg = 135, sun_elevation_deg = 35;  ///< azimuth counter-clockwise from +x
   // Voxel Space: the step along the column's ray is step · cell + lod · z at
   // planar distance z (the level of detail grows with distance).
-  double step = 1;     ///< the first step, in cells
-  double lod = 0.004;  ///< the step's growth per metre of distance
-  bool mipmaps = true; ///< Voxel Space samples height and colour mip levels matched to the step
+  double step = 1;          ///< the first step, in cells
+  double lod = 0.004;       ///< the step's growth per metre of distance
+  bool mipmaps = true;      ///< Voxel Space samples height and colour mip levels matched to the step
   bool want_depth = false;  ///< fill TerrainFrame::depth
   int threads = 0;          ///< 0: all cores
 };
@@ -76,18 +77,18 @@ struct TerrainRenderOptions {
 struct TerrainFrame {
   int width = 0, height = 0;
   std::vector<uint32_t> rgba;  ///< a pixel's bytes R, G, B, 255 (R the lowest byte), row 0 at the top
-  std::vector<float> depth;  ///< width · height, when asked for
-  double seconds = 0;        ///< the render alone
-  uint64_t rays = 0;         ///< rays cast (exact: primary + shadow; Voxel Space: columns)
-  uint64_t visits = 0;       ///< exact: max-mipmap blocks and cells the primary rays visited
+  std::vector<float> depth;    ///< width · height, when asked for
+  double seconds = 0;          ///< the render alone
+  uint64_t rays = 0;           ///< rays cast (exact: primary + shadow; Voxel Space: columns)
+  uint64_t visits = 0;         ///< exact: max-mipmap blocks and cells the primary rays visited
 };
 
 /// One ray's first hit on the terrain.
 struct TerrainHit {
   bool hit = false;
-  double t = 0;      ///< distance in units of |dir|
-  Vec3 point;        ///< where
-  Vec3 normal;       ///< unit, up the slope
+  double t = 0;  ///< distance in units of |dir|
+  Vec3 point;    ///< where
+  Vec3 normal;   ///< unit, up the slope
 };
 
 /// A height map, ready to render. Copies share the map (it is immutable).
@@ -101,8 +102,8 @@ class Terrain {
   /// 2^b gives the same terrain, the smaller one every 2^(b−a)th sample.
   static Terrain generate(int size, uint64_t seed, double cell = 1);
   /// From heights given in memory (row j = 0 is the north edge, as in an image).
-  static Terrain from_heights(int columns, int rows, std::vector<float> heights, double cell_x,
-                              double cell_y, std::string source = "memory");
+  static Terrain from_heights(int columns, int rows, std::vector<float> heights, double cell_x, double cell_y,
+                              std::string source = "memory");
 
   const TerrainInfo& info() const;
   /// The bilinear surface's height at (x, y); NaN outside a kVoid map.

@@ -52,8 +52,8 @@ struct RawLayout {
   int nx = 0, ny = 0, nz = 0;
   std::string type = "uint16";  // uint8 int8 uint16 int16 uint32 int32 float32 float64
   bool big_endian = false;
-  uint64_t offset = 0;            // bytes to skip
-  Vec3 spacing{1, 1, 1};          // mm
+  uint64_t offset = 0;    // bytes to skip
+  Vec3 spacing{1, 1, 1};  // mm
 };
 
 struct ReadOptions {
@@ -170,8 +170,8 @@ RenderResult render(const Volume& volume, const RenderOptions& options);
 /// (code = 255 · clamp((v − (level − window/2)) / window), NaN → 0); values
 /// as a one-channel PFM.
 void write_rgb(const std::string& path, int width, int height, const std::vector<float>& rgb);
-void write_grey(const std::string& path, int width, int height, const std::vector<float>& values, double window,
-                double level);
+void write_grey(const std::string& path, int width, int height, const std::vector<float>& values,
+                double window, double level);
 void write_values_pfm(const std::string& path, int width, int height, const std::vector<float>& values);
 
 /// A camera that frames the volume: looking at its centre from heading and

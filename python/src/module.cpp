@@ -4,10 +4,12 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -16,10 +18,7 @@
 #include <string>
 #include <vector>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
-#include "csg/csg_tree.hpp"         // the tree's kinds, for the winding-number rule
+#include "csg/csg_tree.hpp"        // the tree's kinds, for the winding-number rule
 #include "geometry/mesh.hpp"       // the meshes' triangles
 #include "geometry/primitive.hpp"  // primitive_uv, for the hits' texture coordinates
 #include "raycast/error.hpp"
@@ -125,7 +124,8 @@ const std::vector<Ray>& as_rays(const py::handle& obj) {
       }
     });
   }
-  if (zero.load() < rays.size()) throw py::value_error("rays: row " + std::to_string(zero.load()) + " has a zero direction");
+  if (zero.load() < rays.size())
+    throw py::value_error("rays: row " + std::to_string(zero.load()) + " has a zero direction");
   return rays;
 }
 
@@ -141,12 +141,12 @@ py::dict first_hit(const Scene& scene, const py::handle& rays_obj, bool want_uv)
   const std::vector<Ray>& rays = as_rays(rays_obj);
   const size_t n = rays.size();
   thread_local std::vector<Hit> hit_buffer;  // reused from call to call, like the rays
-  std::vector<Hit>& hits = hit_buffer;         // (a reference: see as_rays)
+  std::vector<Hit>& hits = hit_buffer;       // (a reference: see as_rays)
   hits.resize(n);
   auto t = vector_array<double>(n);
   auto point = matrix_array(n, 3), normal = matrix_array(n, 3), uv = matrix_array(n, 2);
-  auto primitive = vector_array<int32_t>(n), face = vector_array<int32_t>(n), region = vector_array<int32_t>(n),
-       material = vector_array<int32_t>(n);
+  auto primitive = vector_array<int32_t>(n), face = vector_array<int32_t>(n),
+       region = vector_array<int32_t>(n), material = vector_array<int32_t>(n);
   double* pt = t.mutable_data();
   double* pp = point.mutable_data();
   double* pn = normal.mutable_data();
@@ -263,7 +263,8 @@ py::array_t<int32_t> count_crossings(const Scene& scene, const py::handle& rays_
   scene.segments(rays, segs, offs);
   for (size_t i = 0; i < rays.size(); ++i) {
     int32_t c = 0;
-    for (size_t k = offs[i]; k < offs[i + 1]; ++k) c += (segs[k].in.primitive >= 0) + (segs[k].out.primitive >= 0);
+    for (size_t k = offs[i]; k < offs[i + 1]; ++k)
+      c += (segs[k].in.primitive >= 0) + (segs[k].out.primitive >= 0);
     pc[i] = c;
   }
   return counts;
@@ -294,7 +295,8 @@ bool meshes_only(const Scene& scene) {
 bool has_open_mesh(const Scene& scene) {
   const CsgTree& tree = scene.impl().tree;
   for (const Primitive& p : tree.primitives)
-    if (p.type == PrimitiveType::kMesh && (p.surface || tree.meshes[p.mesh].boundary_edges() > 0)) return true;
+    if (p.type == PrimitiveType::kMesh && (p.surface || tree.meshes[p.mesh].boundary_edges() > 0))
+      return true;
   return false;
 }
 
@@ -305,7 +307,8 @@ std::vector<double> winding_numbers(const Scene& scene, const double* pts, size_
   for (const Primitive& p : tree.primitives) {  // solids and open surfaces alike
     const Mesh& m = tree.meshes[p.mesh];
     for (const auto& t : m.triangles())
-      tris.push_back({p.xf.world_from_local.point(m.vertices()[t[0]]), p.xf.world_from_local.point(m.vertices()[t[1]]),
+      tris.push_back({p.xf.world_from_local.point(m.vertices()[t[0]]),
+                      p.xf.world_from_local.point(m.vertices()[t[1]]),
                       p.xf.world_from_local.point(m.vertices()[t[2]])});
   }
   std::vector<double> w(n);
@@ -330,15 +333,16 @@ std::vector<double> winding_numbers(const Scene& scene, const double* pts, size_
 // the solid (Roth's segment list begins at t = 0 with no entry surface);
 // on (2) when a surface crossing lies within `tolerance` of the point along
 // one of the three axes. Each point costs four ray casts.
-py::object contains(const Scene& scene, const py::handle& points_obj, double tolerance, const std::string& rule,
-                    bool return_rule) {
+py::object contains(const Scene& scene, const py::handle& points_obj, double tolerance,
+                    const std::string& rule, bool return_rule) {
   if (!(tolerance >= 0) || !std::isfinite(tolerance))
     throw py::value_error("contains: tolerance must be a finite number >= 0");
   if (rule != "auto" && rule != "ray" && rule != "winding")
     throw py::value_error("contains: rule must be 'auto', 'ray' or 'winding', got '" + rule + "'");
   const bool mesh_scene = meshes_only(scene);
   if (rule == "winding" && !mesh_scene)
-    throw py::value_error("contains: the winding-number rule needs a scene of meshes only (a union of polyhedra)");
+    throw py::value_error(
+        "contains: the winding-number rule needs a scene of meshes only (a union of polyhedra)");
   // auto: the winding number where parity along a ray is fragile (meshes
   // with open edges), the exact ray rule everywhere else.
   const bool winding = rule == "winding" || (rule == "auto" && mesh_scene && has_open_mesh(scene));
@@ -387,9 +391,9 @@ py::object contains(const Scene& scene, const py::handle& points_obj, double tol
 }
 
 py::array_t<uint8_t> render_picture(const Scene& scene, int width, int height, const py::object& eye,
-                                    const py::object& center, const py::object& up, double fov, bool orthographic,
-                                    bool shadows, int max_depth, const std::string& aa, int samples, int threads,
-                                    uint64_t seed) {
+                                    const py::object& center, const py::object& up, double fov,
+                                    bool orthographic, bool shadows, int max_depth, const std::string& aa,
+                                    int samples, int threads, uint64_t seed) {
   RenderOptions ro;
   if (width < 1 || height < 1) throw py::value_error("render: width and height must be positive");
   ro.width = width;
@@ -415,11 +419,12 @@ py::array_t<uint8_t> render_picture(const Scene& scene, int width, int height, c
   ro.srgb8 = true;  // the PNG's bytes
   if (!eye.is_none() || !center.is_none() || fov > 0 || orthographic) {
     // A view from Python: start from what render() would use, change what was given.
-    Camera cam = scene.camera().present ? scene.camera()
-                                        : automatic_camera(scene, static_cast<double>(width) / height, orthographic);
+    Camera cam = scene.camera().present
+                     ? scene.camera()
+                     : automatic_camera(scene, static_cast<double>(width) / height, orthographic);
     auto vec = [](const py::object& o, const char* name) {
-      const Array v = as_matrix(py::module_::import("numpy").attr("reshape")(o, py::make_tuple(1, 3)), name, 3,
-                                "(x, y, z)");
+      const Array v = as_matrix(py::module_::import("numpy").attr("reshape")(o, py::make_tuple(1, 3)), name,
+                                3, "(x, y, z)");
       return Vec3{v.data()[0], v.data()[1], v.data()[2]};
     };
     if (!eye.is_none()) cam.eye = vec(eye, "eye");
@@ -435,8 +440,8 @@ py::array_t<uint8_t> render_picture(const Scene& scene, int width, int height, c
     py::gil_scoped_release release;
     r = render(scene, ro);
   }
-  py::array_t<uint8_t> img({static_cast<py::ssize_t>(r.height), static_cast<py::ssize_t>(r.width),
-                            static_cast<py::ssize_t>(3)});
+  py::array_t<uint8_t> img(
+      {static_cast<py::ssize_t>(r.height), static_cast<py::ssize_t>(r.width), static_cast<py::ssize_t>(3)});
   std::memcpy(img.mutable_data(), r.srgb8.data(), r.srgb8.size());
   return img;
 }
@@ -471,8 +476,10 @@ py::dict mass(const Scene& scene, double tolerance, int resolution, int threads)
   j["volume"] = est(m.volume);
   j["mass"] = est(m.mass);
   py::dict centroid;
-  centroid["value"] = py::make_tuple(m.centroid[0].value, m.centroid[1].value, m.centroid[2].value).cast<py::list>();
-  centroid["error"] = py::make_tuple(m.centroid[0].error, m.centroid[1].error, m.centroid[2].error).cast<py::list>();
+  centroid["value"] =
+      py::make_tuple(m.centroid[0].value, m.centroid[1].value, m.centroid[2].value).cast<py::list>();
+  centroid["error"] =
+      py::make_tuple(m.centroid[0].error, m.centroid[1].error, m.centroid[2].error).cast<py::list>();
   j["centroid"] = centroid;
   py::dict ic, io;
   ic["value"] = matrix(m.inertia_centroid);
@@ -589,16 +596,19 @@ PYBIND11_MODULE(_raycast, m) {
           py::arg("text"), py::arg("name") = "<string>", py::arg("facets") = "auto",
           "Loads a scene from scene-language text")
       .def("first_hit", &first_hit, py::arg("rays"), py::arg("uv") = true,
-           "rays (N, 6) -> dict t, point, normal, primitive, face, region, material, uv (misses: t = inf, -1); "
+           "rays (N, 6) -> dict t, point, normal, primitive, face, region, material, uv (misses: t = inf, "
+           "-1); "
            "uv=False leaves the texture coordinates NaN (faster)")
       .def("segments", &segments, py::arg("rays"),
-           "rays (N, 6) -> CSR dict offsets (N+1), t_in, t_out, in_primitive, in_face, out_primitive, out_face, "
+           "rays (N, 6) -> CSR dict offsets (N+1), t_in, t_out, in_primitive, in_face, out_primitive, "
+           "out_face, "
            "region, material")
       .def("count_crossings", &count_crossings, py::arg("rays"),
            "rays (N, 6) -> int32 (N,): surface crossings along each ray (t >= 0)")
       .def("contains", &contains, py::arg("points"), py::arg("tolerance") = 1e-9, py::arg("rule") = "auto",
            py::arg("return_rule") = false,
-           "points (N, 3) -> int8 (N,): 1 inside, 0 outside, 2 on (within tolerance along an axis); rule 'ray' "
+           "points (N, 3) -> int8 (N,): 1 inside, 0 outside, 2 on (within tolerance along an axis); rule "
+           "'ray' "
            "(parity along +x), 'winding' (generalized winding number, meshes only) or 'auto'; with "
            "return_rule=True, (result, rule that answered)")
       .def(
@@ -653,7 +663,8 @@ PYBIND11_MODULE(_raycast, m) {
             const Mesh& mesh = tree.meshes[p.mesh];
             auto out = vector_array<uint32_t>(mesh.triangles().size());
             uint32_t* po = out.mutable_data();
-            for (size_t t = 0; t < mesh.triangles().size(); ++t) po[t] = mesh.face_of(static_cast<uint32_t>(t));
+            for (size_t t = 0; t < mesh.triangles().size(); ++t)
+              po[t] = mesh.face_of(static_cast<uint32_t>(t));
             return out;
           },
           py::arg("primitive"),
@@ -722,9 +733,11 @@ PYBIND11_MODULE(_raycast, m) {
           [](const geom2d::SegmentBvh& bvh, const py::handle& origins, const py::handle& dirs) {
             const auto o = as_points2(origins, "origins");
             const auto d = as_points2(dirs, "dirs");
-            if (o.size() != d.size()) throw py::value_error("origins and dirs must have the same number of rows");
+            if (o.size() != d.size())
+              throw py::value_error("origins and dirs must have the same number of rows");
             for (size_t i = 0; i < d.size(); ++i)
-              if (d[i].x == 0 && d[i].y == 0) throw py::value_error("dirs: row " + std::to_string(i) + " is zero");
+              if (d[i].x == 0 && d[i].y == 0)
+                throw py::value_error("dirs: row " + std::to_string(i) + " is zero");
             std::vector<geom2d::SegmentHit> hits(o.size());
             {
               py::gil_scoped_release release;
@@ -754,7 +767,8 @@ PYBIND11_MODULE(_raycast, m) {
       "visibility_polygon",
       [](const py::handle& segs, const py::handle& eye, double margin) {
         const auto s = as_segments2(segs);
-        const auto e = as_points2(py::module_::import("numpy").attr("reshape")(eye, py::make_tuple(1, 2)), "eye");
+        const auto e =
+            as_points2(py::module_::import("numpy").attr("reshape")(eye, py::make_tuple(1, 2)), "eye");
         std::vector<Point2> poly;
         {
           py::gil_scoped_release release;
