@@ -168,11 +168,16 @@ void write_builtin_textures(const std::string& dir);
 /// The eye height: 0.5 above the floor of the cell holding (x, y).
 double eye_height(const Map& map, double x, double y);
 
-/// Whether a cell blocks the player (solid, thin, diagonal, a door not fully open).
+/// Whether a whole cell blocks the player (outside the map, solid, a door
+/// not fully open). Thin and diagonal walls block only their segment.
 bool blocks(const Map& map, int i, int j);
+/// The segment (ax, ay)-(bx, by) of a thin or diagonal wall in cell (i, j);
+/// false for any other cell.
+bool wall_segment(const Map& map, int i, int j, double& ax, double& ay, double& bx, double& by);
 /// Moves the player, a square of half-side `radius` centred on (x, y), by
-/// (dx, dy): x first, then y, each stopped where it would touch a wall, so
-/// the player slides along walls and never enters one.
+/// (dx, dy): x first, then y, each stopped where it would touch a wall (a
+/// blocking cell, or the segment of a thin or diagonal wall), so the player
+/// slides along walls and never enters or crosses one.
 void move_player(const Map& map, double& x, double& y, double dx, double dy, double radius);
 
 }  // namespace raycast::maze

@@ -32,6 +32,29 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 constexpr uint32_t kFlipBits = 0xF0000000u;  // horizontal, vertical, diagonal flip; hexagonal rotation
+constexpr uint32_t kFlipH = 0x80000000u, kFlipV = 0x40000000u, kFlipD = 0x20000000u;
+
+// A tile's texture as Tiled draws it with the flip bits of its gid (the
+// JSON/TMX format docs, "Tile Flipping"): the diagonal flip first (the x/y
+// axes swapped: the image transposed about its top-left to bottom-right
+// diagonal, the anti-diagonal with y up), then the horizontal flip (x
+// mirrored), then the vertical (y mirrored). The 120-degree rotation bit is
+// for hexagonal maps only and is ignored (the map is orthogonal).
+Texture flipped(const Texture& t, uint32_t flags) {
+  const bool h = (flags & kFlipH) != 0, v = (flags & kFlipV) != 0, d = (flags & kFlipD) != 0;
+  Texture out;
+  out.name = fmt::format("{} (flipped {}{}{})", t.name, h ? "h" : "", v ? "v" : "", d ? "d" : "");
+  out.width = d ? t.height : t.width;
+  out.height = d ? t.width : t.height;
+  out.texels.resize(t.texels.size());
+  for (int x = 0; x < out.width; ++x)
+    for (int y = 0; y < out.height; ++y) {
+      const int x1 = h ? out.width - 1 - x : x, y1 = v ? out.height - 1 - y : y;
+      out.texels[static_cast<size_t>(x) * static_cast<size_t>(out.height) + static_cast<size_t>(y)] =
+          d ? t.at(y1, x1) : t.at(x1, y1);
+    }
+  return out;
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -79,6 +102,7 @@ struct Tileset {
   int tilewidth = 0, tileheight = 0, columns = 0, margin = 0, spacing = 0, tilecount = 0;
   std::map<int, Tile> tiles;
   std::map<int, int> texture;  // local id -> Map::textures index, filled as tiles are used
+  std::map<int64_t, int> flipped;  // (local id, flips) -> Map::textures index of the flipped copy
 };
 
 [[noreturn]] void fail(const std::string& file, const std::string& path, const std::string& message) {
@@ -226,8 +250,10 @@ struct Loader {
     return *it->second;
   }
 
-  // The tileset and local id of a gid (flip bits masked off); nullptr for 0.
-  Tileset* find(uint32_t gid, int& local, const std::string& path) {
+  // The tileset and local id of a gid (its flip bits masked off, and
+  // returned in `flips` when asked for); nullptr for 0.
+  Tileset* find(uint32_t gid, int& local, const std::string& path, uint32_t* flips = nullptr) {
+    if (flips) *flips = gid & (kFlipH | kFlipV | kFlipD);
     gid &= ~kFlipBits;
     if (gid == 0) return nullptr;
     Tileset* best = nullptr;
@@ -259,6 +285,19 @@ struct Loader {
     if (it == t->properties.end()) return fallback;
     if (!it->second.is_number()) fail(file, path, fmt::format("the tile's property {} must be a number", name));
     return it->second.get<double>();
+  }
+
+  // The texture of a tile flipped as its gid's bits say (made once per tile and flips).
+  int16_t texture(Tileset& ts, int local, uint32_t flips, const std::string& path) {
+    const int16_t plain = texture(ts, local, path);
+    if (flips == 0) return plain;
+    const int64_t key = int64_t{local} * 8 + (flips >> 29);
+    if (auto it = ts.flipped.find(key); it != ts.flipped.end()) return static_cast<int16_t>(it->second);
+    map.textures.push_back(flipped(map.textures[static_cast<size_t>(plain)], flips));
+    const int index = static_cast<int>(map.textures.size() - 1);
+    if (index > 32767) fail(file, path, "too many textures");
+    ts.flipped[key] = index;
+    return static_cast<int16_t>(index);
   }
 
   // The texture of a tile: its "texture" property (a built-in name), else its image.
@@ -470,12 +509,13 @@ Map load_tiled_map(const std::string& file) {
         for (int i = 0; i < w; ++i) {
           const size_t at = static_cast<size_t>(j) * static_cast<size_t>(w) + static_cast<size_t>(i);
           int local = 0;
+          uint32_t flips = 0;
           const std::string dp = fmt::format("{}.data[{}]", p, at);
-          Tileset* ts = L.find(gids[at], local, dp);
+          Tileset* ts = L.find(gids[at], local, dp, &flips);
           if (!ts) continue;
           Cell& cell = map.cells[at];
           const Tile* t = L.tile(*ts, local);
-          const int16_t tex = L.texture(*ts, local, dp);
+          const int16_t tex = L.texture(*ts, local, flips, dp);
           if (name == std::string("floor")) {
             cell.floor_texture = tex;
             cell.floor = static_cast<float>(L.property_number(t, "height", cell.floor, dp));
@@ -585,9 +625,11 @@ Map load_tiled_map(const std::string& file) {
         } else if (has_gid) {
           if (!o["gid"].is_number_unsigned()) fail(file, op + ".gid", "expected a tile id");
           int local = 0;
-          Tileset* ts = L.find(static_cast<uint32_t>(o["gid"].get<uint64_t>()), local, op + ".gid");
+          uint32_t flips = 0;
+          if (o["gid"].get<uint64_t>() > 0xFFFFFFFFull) fail(file, op + ".gid", "expected a 32-bit tile id");
+          Tileset* ts = L.find(static_cast<uint32_t>(o["gid"].get<uint64_t>()), local, op + ".gid", &flips);
           if (!ts) fail(file, op + ".gid", "a sprite needs a tile (gid 0 is none)");
-          s.texture = L.texture(*ts, local, op + ".gid");
+          s.texture = L.texture(*ts, local, flips, op + ".gid");
         } else {
           fail(file, op, "a sprite needs a tile (gid) or a texture property");
         }

@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -447,6 +448,140 @@ TEST(MazeCollision, ThePlayerNeverEntersAWall) {
   EXPECT_GT(moved, 5000);
 }
 
+// The segment (ax, ay)-(bx, by) meets the open square |x - cx| < h, |y - cy| < h
+// (Liang and Barsky's clipping of the segment's parameter to the square).
+bool segment_meets_square(double ax, double ay, double bx, double by, double cx, double cy, double h) {
+  double t0 = 0, t1 = 1;
+  const double d[2] = {bx - ax, by - ay}, lo[2] = {cx - h - ax, cy - h - ay}, hi[2] = {cx + h - ax, cy + h - ay};
+  for (int k = 0; k < 2; ++k) {
+    if (d[k] == 0) {
+      if (!(lo[k] < 0 && 0 < hi[k])) return false;
+      continue;
+    }
+    double a = lo[k] / d[k], b = hi[k] / d[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  return t0 < t1;
+}
+
+// Whether the segments p0-p1 and q0-q1 cross (proper intersection or touching).
+bool segments_cross(double p0x, double p0y, double p1x, double p1y, double q0x, double q0y, double q1x, double q1y) {
+  const auto orient = [](double ax, double ay, double bx, double by, double cx, double cy) {
+    const double v = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+    return v > 0 ? 1 : (v < 0 ? -1 : 0);
+  };
+  const int a = orient(p0x, p0y, p1x, p1y, q0x, q0y), b = orient(p0x, p0y, p1x, p1y, q1x, q1y);
+  const int c = orient(q0x, q0y, q1x, q1y, p0x, p0y), d = orient(q0x, q0y, q1x, q1y, p1x, p1y);
+  return a * b < 0 && c * d < 0;
+}
+
+TEST(MazeCollision, ThinAndDiagonalWallsBlockTheirSegmentOnly) {
+  // Random maps of solid blocks, thin walls on random edges and diagonal
+  // walls; random moves. The body never overlaps a wall segment (checked
+  // by clipping, not by the mover's interval), its centre never crosses
+  // one (no tunnelling through a thin wall on a long move), and it does
+  // walk into the free part of thin and diagonal cells.
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int in_partial_cells = 0, moved = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const int w = 6 + trial % 9, h = 6 + trial % 5;
+    Map m;
+    m.width = w;
+    m.height = h;
+    m.cells.resize(static_cast<size_t>(w * h));
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        Cell& c = m.at(i, j);
+        const double u = unit(rng);
+        if (i == 0 || j == 0 || i == w - 1 || j == h - 1 || u < 0.1) {
+          c.kind = CellKind::kSolid;
+        } else if (u < 0.35) {
+          c.kind = CellKind::kThin;
+          c.edge = static_cast<Edge>(static_cast<int>(unit(rng) * 4) & 3);
+        } else if (u < 0.55) {
+          c.kind = CellKind::kDiagonal;
+          c.slash = unit(rng) < 0.5;
+        }
+      }
+    m.at(1, 1) = Cell{};
+    std::vector<std::array<double, 4>> segments;
+    for (int j = 0; j < h; ++j)
+      for (int i = 0; i < w; ++i) {
+        double ax, ay, bx, by;
+        if (wall_segment(m, i, j, ax, ay, bx, by)) segments.push_back({ax, ay, bx, by});
+      }
+    const double r = 0.1 + 0.25 * unit(rng);
+    double x = 1.5, y = 1.5;
+    for (int step = 0; step < 500; ++step) {
+      const double a = unit(rng) * 2 * std::numbers::pi;
+      const double len = step % 50 == 0 ? 20 * unit(rng) : 0.5 * unit(rng);
+      const double ox = x, oy = y;
+      move_player(m, x, y, len * std::cos(a), len * std::sin(a), r);
+      moved += (x != ox || y != oy);
+      SCOPED_TRACE(testing::Message() << "trial " << trial << " step " << step << ": " << ox << "," << oy << " -> "
+                                      << x << "," << y << " r " << r);
+      for (const auto& sg : segments) {
+        ASSERT_FALSE(segment_meets_square(sg[0], sg[1], sg[2], sg[3], x, y, r - 1e-12))
+            << "overlaps the wall " << sg[0] << "," << sg[1] << " - " << sg[2] << "," << sg[3];
+        // The centre moved along x, then along y.
+        ASSERT_FALSE(segments_cross(ox, oy, x, oy, sg[0], sg[1], sg[2], sg[3]));
+        ASSERT_FALSE(segments_cross(x, oy, x, y, sg[0], sg[1], sg[2], sg[3]));
+      }
+      for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i)
+          if (blocks(m, i, j)) {
+            ASSERT_FALSE(x - r < i + 1 && x + r > i && y - r < j + 1 && y + r > j) << "inside cell " << i << "," << j;
+          }
+      const CellKind k = m.at(static_cast<int>(std::floor(x)), static_cast<int>(std::floor(y))).kind;
+      in_partial_cells += k == CellKind::kThin || k == CellKind::kDiagonal;
+    }
+  }
+  EXPECT_GT(moved, 5000);
+  EXPECT_GT(in_partial_cells, 1000);  // the free parts of those cells are walkable
+}
+
+TEST(MazeCollision, StopsAtTheSegmentNotTheCell) {
+  // A '\' wall in (1, 1) from (1, 1) to (2, 2); a body of half-side 0.2 at
+  // y = 1.5 meets it where the segment passes y in (1.3, 1.7): centres x in
+  // (1.1, 1.9). From the left it stops at 1.1, inside the cell's free half.
+  Map m = grid({"...", "...", "..."});
+  m.at(1, 1).kind = CellKind::kDiagonal;
+  m.at(1, 1).slash = false;
+  double x = 0.5, y = 1.5;
+  move_player(m, x, y, 1.0, 0, 0.2);
+  EXPECT_NEAR(x, 1.1, 1e-8);
+  EXPECT_LT(x, 1.1);
+  // From the right it stops at 1.9.
+  x = 2.5;
+  move_player(m, x, y, -1.0, 0, 0.2);
+  EXPECT_NEAR(x, 1.9, 1e-8);
+  EXPECT_GT(x, 1.9);
+  // Along the wall, beside it, nothing stops the body.
+  x = 1.8;
+  y = 1.1;
+  move_player(m, x, y, 0.05, 0, 0.1);
+  EXPECT_DOUBLE_EQ(x, 1.85);
+  // A thin wall on the west edge of (1, 1): from the east the body enters the cell up to x = 1.2.
+  m.at(1, 1).kind = CellKind::kThin;
+  m.at(1, 1).edge = Edge::kWest;
+  x = 2.5;
+  y = 1.5;
+  move_player(m, x, y, -2.0, 0, 0.2);
+  EXPECT_NEAR(x, 1.2, 1e-8);
+  EXPECT_GT(x, 1.2);
+  x = 0.5;
+  move_player(m, x, y, 2.0, 0, 0.2);
+  EXPECT_NEAR(x, 0.8, 1e-8);
+  // Past the wall's end (y = 2.3, the body clear of y <= 2) it goes on.
+  y = 2.3;
+  x = 0.5;
+  move_player(m, x, y, 1.0, 0, 0.2);
+  EXPECT_DOUBLE_EQ(x, 1.5);
+}
+
 TEST(MazeCollision, SlidesAlongAWall) {
   Map m = grid({"#####", "#...#", "#...#", "#####"});
   m.at(0, 0).kind = CellKind::kSolid;
@@ -524,8 +659,8 @@ TEST(MazeTiled, CsvAndBase64WithFlipBitsGiveTheSameMap) {
   for (const Map* m : {&a, &b}) {
     EXPECT_EQ(m->at(1, 1).kind, CellKind::kEmpty);
     EXPECT_EQ(m->at(0, 0).kind, CellKind::kSolid);
-    EXPECT_EQ(m->textures[static_cast<size_t>(m->at(1, 0).wall_texture)].name, "stone");
-    EXPECT_EQ(m->textures[static_cast<size_t>(m->at(2, 1).wall_texture)].name, "brick");
+    EXPECT_EQ(m->textures[static_cast<size_t>(m->at(1, 0).wall_texture)].name, "stone (flipped h)");
+    EXPECT_EQ(m->textures[static_cast<size_t>(m->at(2, 1).wall_texture)].name, "brick (flipped d)");
     EXPECT_EQ(m->start.x, 1.5);
   }
   View v{1.5, 1.5, 30, 66, 0};
@@ -533,6 +668,62 @@ TEST(MazeTiled, CsvAndBase64WithFlipBitsGiveTheSameMap) {
   render(a, v, 40, 30, fa);
   render(b, v, 40, 30, fb);
   EXPECT_EQ(fa.rgba, fb.rgba);
+}
+
+TEST(MazeTiled, FlipBitsFlipTheTilesImage) {
+  // A 4 x 2 tile of distinct texels, placed with each of the eight
+  // combinations of Tiled's flip bits. Each cell's texture must be the
+  // image transformed step by step as Tiled documents it: the diagonal flip
+  // (x and y swapped) first, then the horizontal, then the vertical one.
+  constexpr int kW = 4, kH = 2;
+  std::vector<uint8_t> px(kW * kH * 4);
+  using Image = std::vector<std::vector<uint32_t>>;  // [y][x]
+  Image image(kH, std::vector<uint32_t>(kW));
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const uint32_t c = 0xff000000u | static_cast<uint32_t>(40 * x + 1) | static_cast<uint32_t>(90 * y + 7) << 8;
+      image[static_cast<size_t>(y)][static_cast<size_t>(x)] = c;
+      for (int b = 0; b < 4; ++b) px[static_cast<size_t>((y * kW + x) * 4 + b)] = static_cast<uint8_t>(c >> (8 * b));
+    }
+  write_png8(::testing::TempDir() + "flip_tile.png", kW, kH, 4, px.data());
+  const uint32_t flags[8] = {0,           0x80000000u, 0x40000000u, 0xC0000000u,
+                             0x20000000u, 0xA0000000u, 0x60000000u, 0xE0000000u};
+  std::string data;
+  for (int k = 0, f = 0; k < 9; ++k) {
+    const uint32_t gid = k == 4 ? 0 : (1u | flags[f++]);
+    data += std::to_string(gid) + (k < 8 ? "," : "");
+  }
+  const Map m = load_map(write_file(
+      "flips.tmj", R"({"width":3,"height":3,"tilewidth":16,"tileheight":16,"tilesets":[
+        {"firstgid":1,"name":"f","tilewidth":4,"tileheight":2,"tilecount":1,"columns":1,
+         "image":"flip_tile.png","imagewidth":4,"imageheight":2}],
+        "layers":[{"type":"tilelayer","name":"walls","width":3,"height":3,"data":[)" +
+                       data + "]}]}"));
+  for (int f = 0; f < 8; ++f) {
+    Image want = image;
+    if (flags[f] & 0x20000000u) {  // transpose
+      Image t(want[0].size(), std::vector<uint32_t>(want.size()));
+      for (size_t y = 0; y < want.size(); ++y)
+        for (size_t x = 0; x < want[0].size(); ++x) t[x][y] = want[y][x];
+      want = t;
+    }
+    if (flags[f] & 0x80000000u)
+      for (auto& row : want) std::reverse(row.begin(), row.end());
+    if (flags[f] & 0x40000000u) std::reverse(want.begin(), want.end());
+    const int cell = f < 4 ? f : f + 1;
+    const Texture& got = m.textures[static_cast<size_t>(m.at(cell % 3, cell / 3).wall_texture)];
+    SCOPED_TRACE(testing::Message() << "flags " << std::hex << flags[f] << " " << got.name);
+    ASSERT_EQ(got.height, static_cast<int>(want.size()));
+    ASSERT_EQ(got.width, static_cast<int>(want[0].size()));
+    for (int y = 0; y < got.height; ++y)
+      for (int x = 0; x < got.width; ++x)
+        EXPECT_EQ(got.at(x, y), want[static_cast<size_t>(y)][static_cast<size_t>(x)]) << x << "," << y;
+  }
+  // Horizontal and vertical together are a half turn; diagonal and horizontal a quarter turn clockwise.
+  const Texture& half = m.textures[static_cast<size_t>(m.at(0, 1).wall_texture)];  // flags[3]
+  EXPECT_EQ(half.at(0, 0), image[kH - 1][kW - 1]);
+  const Texture& quarter = m.textures[static_cast<size_t>(m.at(0, 2).wall_texture)];  // flags[5]
+  EXPECT_EQ(quarter.at(kH - 1, 0), image[0][0]);  // the top-left texel goes to the top right
 }
 
 TEST(MazeTiled, AtlasTilesetsAreCutIntoTiles) {
