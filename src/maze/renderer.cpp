@@ -210,8 +210,9 @@ struct ColumnPainter {
   double rx, ry;
   size_t stride;
   int screen_column;
-  std::array<Run, kMaxDeferred> deferred{};
+  Run* deferred;  // kMaxDeferred of them
   int n_deferred = 0;
+  bool need_depth = true;  // false: nothing reads this column's depth
   int16_t floor_tex = -1, ceiling_tex = -1;  // the one texture of the marked runs; -2: several
 
   // A floor or ceiling at height z: each row's distance from its slope.
@@ -236,7 +237,7 @@ struct ColumnPainter {
       }
       pixels[static_cast<size_t>(y) * stride] =
           shaded(texels[static_cast<size_t>(u) * static_cast<size_t>(th) + static_cast<size_t>(v)], s.shade_at(t));
-      depth[y] = static_cast<float>(t);
+      if (need_depth) depth[y] = static_cast<float>(t);
     }
   }
   // Rows [y0, y1) of a reference surface, painted here with the rows' formula.
@@ -248,7 +249,7 @@ struct ColumnPainter {
       const int64_t fx = r.fx0 + screen_column * r.dfx, fy = r.fy0 + screen_column * r.dfy;
       pixels[static_cast<size_t>(y) * stride] =
           shaded(surface_texel(r.floor ? *s.floor : *s.ceiling, cells, mw, mh, r.floor, fx, fy), r.shade);
-      depth[y] = r.depth;
+      if (need_depth) depth[y] = r.depth;
     }
   }
   // A reference surface's rows: marked for the row pass (merged with the last run when they touch).
@@ -260,7 +261,7 @@ struct ColumnPainter {
     if (!s.row[y0].ok || !s.row[y1 - 1].ok) return false;
     one = one == -1 ? tex : (one == tex ? one : int16_t{-2});
     if (n_deferred > 0) {
-      Run& last = deferred[static_cast<size_t>(n_deferred - 1)];
+      Run& last = deferred[n_deferred - 1];
       if (last.y0 == y1) {
         last.y0 = y0;
         return true;
@@ -274,7 +275,7 @@ struct ColumnPainter {
       cast_rows_here(y0, y1);
       return true;
     }
-    deferred[static_cast<size_t>(n_deferred++)] = {y0, y1};
+    deferred[n_deferred++] = {y0, y1};
     return true;
   }
   void floor(const Cell& c, double z, double ta, double tb, double lo, double hi) {
@@ -309,8 +310,7 @@ struct ColumnPainter {
     // v = (top - z) th, linear in the row.
     const double dv = t / s.f * th;
     double v = (f.z1 - s.eye - (s.horizon - 0.5 - y0) * t / s.f) * th;
-    const float d = static_cast<float>(t);
-    std::fill(depth + y0, depth + y1, d);
+    if (need_depth) std::fill(depth + y0, depth + y1, static_cast<float>(t));
     uint32_t* out = pixels + static_cast<size_t>(y0) * stride;
     if ((th & (th - 1)) == 0 && th <= 256 && y1 - y0 > th) {
       // A near wall: its texture column shaded once, then a load and a store a pixel.
@@ -334,52 +334,18 @@ struct ColumnPainter {
   void nothing(double lo, double hi) {
     int y0, y1;
     s.rows(lo, hi, y0, y1);
-    for (int y = y0; y < y1; ++y) {
-      pixels[static_cast<size_t>(y) * stride] = s.map->sky;
-      depth[y] = std::numeric_limits<float>::infinity();
-    }
+    for (int y = y0; y < y1; ++y) pixels[static_cast<size_t>(y) * stride] = s.map->sky;
+    if (need_depth) std::fill(depth + y0, depth + y1, std::numeric_limits<float>::infinity());
   }
 
   // The marked rows' depth (the sprites test it).
   void deferred_depth() {
     for (int k = 0; k < n_deferred; ++k)
-      for (int y = deferred[static_cast<size_t>(k)].y0; y < deferred[static_cast<size_t>(k)].y1; ++y)
-        depth[y] = s.row[y].depth;
+      for (int y = deferred[k].y0; y < deferred[k].y1; ++y) depth[y] = s.row[y].depth;
   }
-  // Rows [y0, y1) painted here and unmarked (a sprite is drawn over them).
-  void undefer(int y0, int y1) {
-    for (int k = 0; k < n_deferred;) {
-      Run& r = deferred[static_cast<size_t>(k)];
-      const int a = std::max(r.y0, y0), b = std::min(r.y1, y1);
-      if (a >= b) {
-        ++k;
-        continue;
-      }
-      cast_rows_here(a, b);
-      if (a > r.y0 && b < r.y1) {  // split in two
-        const Run tail{b, r.y1};
-        r.y1 = a;
-        if (n_deferred < kMaxDeferred) {
-          deferred[static_cast<size_t>(n_deferred++)] = tail;
-        } else {
-          cast_rows_here(tail.y0, tail.y1);
-        }
-        ++k;
-      } else if (a > r.y0) {
-        r.y1 = a;
-        ++k;
-      } else if (b < r.y1) {
-        r.y0 = b;
-        ++k;
-      } else {
-        deferred[static_cast<size_t>(k)] = deferred[static_cast<size_t>(--n_deferred)];
-      }
-    }
-  }
-
-  // The sprites over this column, far to near, where they are nearer than what is drawn.
+  // The sprites over this column, far to near, where they are nearer than
+  // what is drawn (the marked rows painted and their depth filled in).
   void sprites(double camera_x) {
-    bool any = false;
     for (const ProjectedSprite& p : *s.sprites) {
       if (!(camera_x >= p.cx0 && camera_x < p.cx1)) continue;
       const Texture& tex = s.map->textures[static_cast<size_t>(p.texture)];
@@ -395,9 +361,6 @@ struct ColumnPainter {
       const int y0 = std::max(p.y0, p.y0 + row_of(std::floor((va - v0) / dv)) - 1);
       const int y1 = std::min(p.y1, p.y0 + row_of(std::ceil((vb - v0) / dv)) + 1);
       if (y0 >= y1) continue;
-      if (!any && !s.keep_depth) deferred_depth();
-      any = true;
-      undefer(y0, y1);
       const uint32_t* column = tex.texels.data() + static_cast<size_t>(tu) * static_cast<size_t>(th);
       const float d = static_cast<float>(p.ty);
       const uint32_t shade = s.shade_at(p.ty);
@@ -558,36 +521,46 @@ void render(const Map& map, const View& view, int width, int height, Frame& fram
     // A column's depth is kept in the thread's own buffer (in L1: the
     // sprites test it) and copied into the frame only when asked for; the
     // tile's marks, a 64-bit word a row.
-    thread_local std::vector<float> column_depth;
+    thread_local std::vector<float> tile_depth;  // kTile columns of `height` each
+    thread_local std::vector<Run> tile_runs;     // kMaxDeferred a column
     thread_local std::vector<uint64_t> toggles;  // a run [y0, y1) toggles its bit at y0 and at y1
-    column_depth.resize(static_cast<size_t>(height));
-    toggles.assign(static_cast<size_t>(height) + 1, 0);
+    const size_t h = static_cast<size_t>(height);
+    tile_depth.resize(kTile * h);
+    tile_runs.resize(kTile * kMaxDeferred);
+    toggles.assign(h + 1, 0);
     for (int tile = r.begin(); tile < r.end(); ++tile) {
       const int c0 = tile * kTile, c1 = std::min(width, c0 + kTile);
       int16_t floor_tex = -1, ceiling_tex = -1;
       const auto merge = [](int16_t& into, int16_t t) {
         if (t != -1) into = into == -1 ? t : (into == t ? into : int16_t{-2});
       };
+      std::array<bool, kTile> sprited{};
+      const auto painter = [&](int c, double rx, double ry) {
+        return ColumnPainter{setup, frame.rgba.data() + c, tile_depth.data() + static_cast<size_t>(c - c0) * h,
+                             rx, ry, stride, c, tile_runs.data() + static_cast<size_t>(c - c0) * kMaxDeferred};
+      };
+      std::array<int, kTile> runs{};
       for (int c = c0; c < c1; ++c) {
+        const double camera_x = 2 * (c + 0.5) / width - 1;
+        bool covered = false;
+        for (const ProjectedSprite& sp : sprites) covered = covered || (camera_x >= sp.cx0 && camera_x < sp.cx1);
+        sprited[static_cast<size_t>(c - c0)] = covered;
         double rx, ry;
         column_ray(view, c, width, rx, ry);
-        ColumnPainter p{setup, frame.rgba.data() + c, column_depth.data(), rx, ry, stride, c};
+        ColumnPainter p = painter(c, rx, ry);
+        p.need_depth = covered || frame.keep_depth;
         double down = down0, up = up0;
         if (detail::walk(map, view.x, view.y, rx, ry, eye, down, up, p)) p.nothing(down, up);
-        if (frame.keep_depth) p.deferred_depth();
-        if (!sprites.empty()) p.sprites(2 * (c + 0.5) / width - 1);
+        if (p.need_depth) p.deferred_depth();
         // A column's runs are disjoint: the rows' marks are the running XOR of the toggles.
         const uint64_t bit = uint64_t{1} << (c - c0);
         for (int q = 0; q < p.n_deferred; ++q) {
-          toggles[static_cast<size_t>(p.deferred[static_cast<size_t>(q)].y0)] ^= bit;
-          toggles[static_cast<size_t>(p.deferred[static_cast<size_t>(q)].y1)] ^= bit;
+          toggles[static_cast<size_t>(p.deferred[q].y0)] ^= bit;
+          toggles[static_cast<size_t>(p.deferred[q].y1)] ^= bit;
         }
+        runs[static_cast<size_t>(c - c0)] = p.n_deferred;
         merge(floor_tex, p.floor_tex);
         merge(ceiling_tex, p.ceiling_tex);
-        if (frame.keep_depth) {
-          float* out = frame.depth.data() + c;
-          for (size_t y = 0; y < static_cast<size_t>(height); ++y) out[y * stride] = column_depth[y];
-        }
       }
       // The marked runs, row by row.
       uint64_t marks = 0;
@@ -618,6 +591,19 @@ void render(const Map& map, const View& view, int width, int height, Frame& fram
           paint_row_run_one(surf, surf.texels[static_cast<size_t>(one)], rc, out, c0 + a, c0 + a + len);
         }
       }
+      // The sprites, over the finished columns; then the depth, if asked for.
+      for (int c = c0; c < c1; ++c) {
+        if (!sprited[static_cast<size_t>(c - c0)]) continue;
+        ColumnPainter p = painter(c, 0, 0);
+        p.n_deferred = runs[static_cast<size_t>(c - c0)];
+        p.sprites(2 * (c + 0.5) / width - 1);
+      }
+      if (frame.keep_depth)
+        for (int c = c0; c < c1; ++c) {
+          const float* column = tile_depth.data() + static_cast<size_t>(c - c0) * h;
+          float* out = frame.depth.data() + c;
+          for (size_t y = 0; y < h; ++y) out[y * stride] = column[y];
+        }
     }
   });
 }
