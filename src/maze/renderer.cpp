@@ -364,6 +364,22 @@ struct ColumnPainter {
       const uint32_t* column = tex.texels.data() + static_cast<size_t>(tu) * static_cast<size_t>(th);
       const float d = static_cast<float>(p.ty);
       const uint32_t shade = s.shade_at(p.ty);
+      if (th <= 256 && y1 - y0 > th) {
+        // A near sprite: its texture column shaded once; 0 marks a
+        // transparent texel (a shaded one has alpha 255).
+        std::array<uint32_t, 256> lit;
+        for (int k = 0; k < th; ++k)
+          lit[static_cast<size_t>(k)] = (column[k] >> 24) < 128 ? 0 : shaded(column[k], shade);
+        for (int y = y0; y < y1; ++y) {
+          if (!(d < depth[y])) continue;
+          const int tv = static_cast<int>(v0 + (y - p.y0) * dv);
+          const uint32_t texel = lit[static_cast<size_t>(tv < 0 ? 0 : (tv >= th ? th - 1 : tv))];
+          if (texel == 0) continue;
+          pixels[static_cast<size_t>(y) * stride] = texel;
+          depth[y] = d;
+        }
+        continue;
+      }
       for (int y = y0; y < y1; ++y) {
         if (!(d < depth[y])) continue;
         const double v = v0 + (y - p.y0) * dv;

@@ -302,6 +302,64 @@ TEST(MazeRender, SpritesAreClippedByTheDepthBuffer) {
   EXPECT_GT(hidden, 50u);
 }
 
+TEST(MazeRender, FloorsAndCeilingsShowTheTexelOfTheirPoint) {
+  // Floors and ceilings are cast row by row (fixed-point steps across the
+  // row), per cell texture, with a raised floor cell painted per column.
+  // Each pixel whose depth is that of a floor or ceiling plane at its row
+  // must show the texel of the point it sees, computed here directly:
+  // t = (z - eye) f / (horizon - y - 0.5), point = eye + t ray(c).
+  // No fog, so a texel is shown unshaded.
+  const Map m = parse_text_map(
+      "##############\n#............#\n#..gg....r...#\n#..gg........#\n#.......gg...#\n#....r..gg...#\n"
+      "#............#\n#...g....rr..#\n#............#\n##############\n---\nfog=0\n"
+      ". floor_texture=checker ceiling_texture=plaster\n"
+      "g empty floor_texture=grass ceiling_texture=wood\nr empty floor=0.25 floor_texture=stone\n",
+      "floors.txt");
+  std::mt19937_64 rng(1919);
+  std::uniform_real_distribution<double> unit(0, 1);
+  size_t checked[3] = {0, 0, 0};
+  for (int pose = 0; pose < 12; ++pose) {
+    View v;
+    do {
+      v.x = 1 + unit(rng) * 12;
+      v.y = 1 + unit(rng) * 8;
+    } while (m.at(static_cast<int>(v.x), static_cast<int>(v.y)).floor != 0);
+    v.heading = unit(rng) * 360;
+    v.pitch = pose % 3 == 0 ? 0 : -20 + 40 * unit(rng);
+    const int w = 257, h = 160;
+    Frame f;
+    render(m, v, w, h, f);
+    const double k = std::tan(v.hfov * std::numbers::pi / 360), focal = (w / 2.0) / k;
+    const double horizon = h / 2.0 + focal * std::tan(v.pitch * std::numbers::pi / 180);
+    for (int y = 0; y < h; ++y)
+      for (int c = 0; c < w; ++c) {
+        const size_t at = static_cast<size_t>(y * w + c);
+        double rx, ry;
+        column_ray(v, c, w, rx, ry);
+        const double heights[3] = {0, 0.25, 1};
+        for (int z = 0; z < 3; ++z) {
+          const double t = (heights[z] - 0.5) * focal / (horizon - y - 0.5);
+          if (!(t > 0) || std::abs(f.depth[at] - t) > 1e-5 * t) continue;
+          const double px = v.x + t * rx, py = v.y + t * ry;
+          const int i = static_cast<int>(std::floor(px)), j = static_cast<int>(std::floor(py));
+          if (!m.inside(i, j)) continue;
+          const Cell& cell = m.at(i, j);
+          if ((z == 2 ? cell.ceiling : cell.floor) != heights[z] || cell.kind != CellKind::kEmpty) continue;
+          const double u = (px - i) * 64, w64 = (py - j) * 64;
+          // Away from texel edges, where the rounding of either formula may pick the neighbour.
+          if (std::abs(u - std::round(u)) < 1e-3 || std::abs(w64 - std::round(w64)) < 1e-3) continue;
+          const Texture& tex = m.textures[static_cast<size_t>(z == 2 ? cell.ceiling_texture : cell.floor_texture)];
+          const uint32_t want = tex.at(static_cast<int>(u), static_cast<int>(w64)) | 0xff000000u;
+          ASSERT_EQ(f.rgba[at], want) << "pose " << pose << " pixel " << c << "," << y << " surface " << z;
+          ++checked[z];
+        }
+      }
+  }
+  EXPECT_GT(checked[0], 50000u);  // the reference floor, row by row
+  EXPECT_GT(checked[1], 200u);    // the raised cells, per column
+  EXPECT_GT(checked[2], 50000u);  // the ceiling, row by row
+}
+
 TEST(MazeRender, DepthAlongThePixelsRay) {
   // Straight ahead at the centre of a frame with an even size: the pixel
   // just right of and below the centre looks along dir + plane/W, down 0.5/f.
