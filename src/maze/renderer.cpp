@@ -338,14 +338,18 @@ struct ColumnPainter {
     if (need_depth) std::fill(depth + y0, depth + y1, std::numeric_limits<float>::infinity());
   }
 
-  // The marked rows' depth (the sprites test it).
-  void deferred_depth() {
-    for (int k = 0; k < n_deferred; ++k)
-      for (int y = deferred[k].y0; y < deferred[k].y1; ++y) depth[y] = s.row[y].depth;
+  // The marked rows' depth in rows [y0, y1) (the sprites test it).
+  void deferred_depth(int y0 = 0, int y1 = std::numeric_limits<int>::max()) {
+    for (int k = 0; k < n_deferred; ++k) {
+      const int a = std::max(y0, deferred[k].y0), b = std::min(y1, deferred[k].y1);
+      for (int y = a; y < b; ++y) depth[y] = s.row[y].depth;
+    }
   }
   // The sprites over this column, far to near, where they are nearer than
   // what is drawn (the marked rows painted and their depth filled in).
   void sprites(double camera_x) {
+    int filled0 = 0, filled1 = 0;  // the rows whose marked depth is filled in (all with keep_depth)
+    if (s.keep_depth) filled1 = s.height;
     for (const ProjectedSprite& p : *s.sprites) {
       if (!(camera_x >= p.cx0 && camera_x < p.cx1)) continue;
       const Texture& tex = s.map->textures[static_cast<size_t>(p.texture)];
@@ -361,6 +365,16 @@ struct ColumnPainter {
       const int y0 = std::max(p.y0, p.y0 + row_of(std::floor((va - v0) / dv)) - 1);
       const int y1 = std::min(p.y1, p.y0 + row_of(std::ceil((vb - v0) / dv)) + 1);
       if (y0 >= y1) continue;
+      if (filled0 >= filled1) {
+        deferred_depth(y0, y1);
+        filled0 = y0;
+        filled1 = y1;
+      } else {  // grow the filled rows to cover [y0, y1): what lies between is filled too
+        if (y0 < filled0) deferred_depth(y0, filled0);
+        if (y1 > filled1) deferred_depth(filled1, y1);
+        filled0 = std::min(filled0, y0);
+        filled1 = std::max(filled1, y1);
+      }
       const uint32_t* column = tex.texels.data() + static_cast<size_t>(tu) * static_cast<size_t>(th);
       const float d = static_cast<float>(p.ty);
       const uint32_t shade = s.shade_at(p.ty);
@@ -567,7 +581,7 @@ void render(const Map& map, const View& view, int width, int height, Frame& fram
         p.need_depth = covered || frame.keep_depth;
         double down = down0, up = up0;
         if (detail::walk(map, view.x, view.y, rx, ry, eye, down, up, p)) p.nothing(down, up);
-        if (p.need_depth) p.deferred_depth();
+        if (frame.keep_depth) p.deferred_depth();  // else the sprites fill in what they test
         // A column's runs are disjoint: the rows' marks are the running XOR of the toggles.
         const uint64_t bit = uint64_t{1} << (c - c0);
         for (int q = 0; q < p.n_deferred; ++q) {

@@ -255,6 +255,12 @@ TEST(MazeRender, PixelsDoNotDependOnTheThreadCount) {
   }
   EXPECT_EQ(one.rgba, two.rgba);
   EXPECT_EQ(one.depth, two.depth);
+  // Nor on whether the depth is kept (without it, only the sprites' columns fill it in).
+  Frame bare;
+  bare.keep_depth = false;
+  render(m, v, 333, 211, bare);
+  EXPECT_EQ(one.rgba, bare.rgba);
+  EXPECT_TRUE(bare.depth.empty());
 }
 
 TEST(MazeRender, SpritesAreClippedByTheDepthBuffer) {
@@ -300,6 +306,10 @@ TEST(MazeRender, SpritesAreClippedByTheDepthBuffer) {
   }
   EXPECT_GT(shown, 50u);
   EXPECT_GT(hidden, 50u);
+  Frame bare;  // the same pixels when the frame keeps no depth
+  bare.keep_depth = false;
+  render(walled, v, 240, 160, bare);
+  EXPECT_EQ(bare.rgba, wall_sprite.rgba);
 }
 
 TEST(MazeRender, FloorsAndCeilingsShowTheTexelOfTheirPoint) {
