@@ -331,7 +331,10 @@ void run_maze(const MazeCliOptions& opt) {
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
     const double cpu = cpu_seconds() - cpu0;
-    const double fill = fill_seconds(frame.rgba, std::max(5, opt.frames));
+    const int fills = std::max(5, opt.frames);
+    const double fill_cpu0 = cpu_seconds();
+    const double fill = fill_seconds(frame.rgba, fills);
+    const double fill_cpu = (cpu_seconds() - fill_cpu0) / fills;
     const double per_frame = seconds / opt.frames;
     const double pixels = static_cast<double>(width) * height;
     if (opt.json) {
@@ -346,7 +349,10 @@ void run_maze(const MazeCliOptions& opt) {
                                                 // CPU time of all threads: less disturbed by other load
                                                 {"cpu_ms_per_frame", cpu * 1e3 / opt.frames},
                                                 {"fill_ms", fill * 1e3},
-                                                {"ratio_to_fill", per_frame / fill}}
+                                                {"ratio_to_fill", per_frame / fill},
+                                                // the same in CPU time (all threads), frame / memset
+                                                {"fill_cpu_ms", fill_cpu * 1e3},
+                                                {"cpu_ratio_to_fill", cpu / opt.frames / fill_cpu}}
                              .dump());
     } else {
       fmt::print(

@@ -21,7 +21,9 @@ ms = statistics.median(r["ms_per_frame"] for r in runs)
 fill = statistics.median(r["fill_ms"] for r in runs)
 ratio = statistics.median(r["ratio_to_fill"] for r in runs)
 cpu = statistics.median(r["cpu_ms_per_frame"] for r in runs)
+fill_cpu = statistics.median(r["fill_cpu_ms"] for r in runs)
+cpu_ratio = statistics.median(r["cpu_ratio_to_fill"] for r in runs)
 print(f"median: {1e3 / ms:.1f} frames/s, {ms:.2f} ms a frame, {ms * 1e6 / 1920:.0f} ns a column, "
       f"{ms * 1e6 / (1920 * 1080):.2f} ns a pixel; the frame written once {fill:.3f} ms: {ratio:.0f}x that; "
-      f"CPU time {cpu:.2f} ms a frame (all threads)")
+      f"CPU time {cpu:.2f} ms a frame (all threads), the memset {fill_cpu:.3f} ms: {cpu_ratio:.1f}x that")
 '
