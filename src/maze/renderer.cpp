@@ -19,11 +19,11 @@
 // columns are walked first: walls, sky and every floor or ceiling that is
 // not at the reference heights (the eye cell's floor and ceiling) are
 // painted per column, and the reference floors and ceilings are only
-// marked, one bit a pixel in a 64-bit word a row. The rows of the tile then
-// paint the marked runs. Where a sprite covers marked pixels of a column,
-// those pixels are painted per column first (with the same fixed-point
-// formula as the rows, so the pixels are the same either way) and unmarked,
-// so the sprite can be drawn over them and under its transparent texels.
+// marked, one bit a pixel in a 64-bit word a row (kept as toggles at each
+// run's ends, so marking costs two XORs a run, not one a pixel). The rows of
+// the tile then paint the marked runs, and last the sprites are drawn per
+// column over the finished tile, against the column's depth (the marked
+// rows' depth filled in from the rows' distances where a sprite tests it).
 //
 // The texture coordinates of a row are 32.32 fixed point (int64) in cells:
 // cell = fx >> 32, texel = (fx >> (32 - log2 width)) & (width - 1); the
@@ -240,7 +240,8 @@ struct ColumnPainter {
       if (need_depth) depth[y] = static_cast<float>(t);
     }
   }
-  // Rows [y0, y1) of a reference surface, painted here with the rows' formula.
+  // Rows [y0, y1) of a reference surface, painted here with the rows' formula
+  // (the same bytes as the row pass; for a column with more runs than it keeps).
   void cast_rows_here(int y0, int y1) {
     const Cell* cells = s.map->cells.data();
     const int mw = s.map->width, mh = s.map->height;
@@ -491,7 +492,11 @@ void render(const Map& map, const View& view, int width, int height, Frame& fram
     // The point of column c: eye + t (dir + ((2c + 1)/W - 1) plane).
     const double x0 = view.x + t * (dx + (1.0 / width - 1) * plx), y0 = view.y + t * (dy + (1.0 / width - 1) * ply);
     const double sx = t * plx * 2 / width, sy = t * ply * 2 / width;
-    if (!(t > 0 && t < 1e7 && std::abs(x0) < 1e8 && std::abs(y0) < 1e8)) continue;
+    // Bounded so the 32.32 sums of the whole row stay far inside int64 (a
+    // row this far is never marked: marked pixels lie in the map).
+    if (!(t > 0 && t < 1e7 && std::abs(x0) < 1e8 && std::abs(y0) < 1e8 && std::abs(sx) * width < 1e8 &&
+          std::abs(sy) * width < 1e8))
+      continue;
     r.fx0 = std::llround(x0 * kOne);
     r.fy0 = std::llround(y0 * kOne);
     r.dfx = std::llround(sx * kOne);
