@@ -103,6 +103,12 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPER
 # MetaImage voxels; nlohmann_json (header-only) for transfer function files.
 target_link_libraries(raycast_volume PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
+# OpenEXR outputs (src/io/exr.cpp, issue 28): float32 depth, normals and
+# colour, uint32 ids, multi-part AOV files for compositors (libopenexr-dev).
+find_package(OpenEXR CONFIG REQUIRED)
+target_link_libraries(raycast_io PRIVATE OpenEXR::OpenEXR)
+target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:OpenEXR::OpenEXR>)
+
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
@@ -129,6 +135,8 @@ if(RAYCAST_BUILD_TESTS)
   target_compile_definitions(raycast_tests PRIVATE RAYCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    RAYCAST_BINARY="$<TARGET_FILE:raycast_cli>")
   add_dependencies(raycast_tests raycast_cli)
+  # tests/io/exr_test.cpp reads the OpenEXR files back with OpenEXR's own reader.
+  target_link_libraries(raycast_tests PRIVATE OpenEXR::OpenEXR)
   # tests/terrain write GeoTIFF and .hgt files with GDAL's C API.
   target_link_libraries(raycast_tests PRIVATE ${GDAL_LIBRARY})
   file(GLOB RAYCAST_TERRAIN_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/terrain/*_test.cpp)

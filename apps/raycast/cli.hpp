@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 #include <atomic>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -29,24 +31,38 @@ extern std::vector<std::string> g_defines;
 extern Facets g_facets;
 
 /// Loads the scene named on the command line ("-" reads standard input; a
-/// .scad goes through openscad with g_defines).
-Scene load_scene(const std::string& path);
+/// .scad goes through openscad with g_defines); `colorscheme` (OpenSCAD's
+/// name, "" for none) sets the background and the default face colour.
+Scene load_scene(const std::string& path, const std::string& colorscheme = "");
 
 /// Parses WIDTHxHEIGHT (positive integers); throws UsageError naming --size.
 void parse_size(const std::string& text, int& width, int& height);
 
-/// The view flags shared by render and edges.
+/// The view flags shared by render, edges and view (camera_flags.cpp).
 struct CameraFlags {
-  std::string camera;      // --camera EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z (OpenSCAD's)
-  std::string projection;  // --projection perspective|ortho ("" = as the camera says)
-  double fov = 0;          // --fov DEG (0 = as the camera says)
+  std::string camera;      // --camera: EYE,CENTER (6 numbers) or OpenSCAD's gimbal TRANSLATE,ROTATE,DIST (7)
+  std::string projection;  // --projection perspective|ortho|p|o ("" = as the camera says)
+  double fov = 0;          // --fov DEG (0 = as the camera says; 22.5 for .scad/.csg, else 45)
+  bool viewall = false;    // --viewall: back off until the model's bounding sphere fits
+  bool autocenter = false;  // --autocenter: look at the centre of the model's box
+  std::string colorscheme;  // --colorscheme: OpenSCAD's scheme name ("" = raycast's colours)
+  std::string scene_path;   // the scene file: .scad/.csg take OpenSCAD's habits
 };
-/// Checks --projection and --fov; throws UsageError. Call it before loading
-/// the scene, so that bad usage is reported first.
+/// Declares --camera, --projection, --fov, --viewall, --autocenter,
+/// --colorscheme and --imgsize (OpenSCAD's W,H, written into `size` as WxH).
+void add_camera_options(CLI::App* cmd, CameraFlags& flags, std::string& size);
+/// Checks the view flags; throws UsageError. Call it before loading the
+/// scene, so that bad usage is reported first.
 void check_camera_flags(const CameraFlags& flags);
-/// The view: --camera, else the scene's camera, else automatic_camera();
-/// --projection and --fov adjust whichever it is. Throws UsageError.
+/// The view: --camera, else the scene's camera, else (a .scad) the $vpt,
+/// $vpr, $vpd, $vpf the model sets, else automatic_camera(); --projection,
+/// --fov, --autocenter and --viewall adjust whichever it is. Throws UsageError.
 Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags);
+/// OpenSCAD's gimbal camera: looking at `vpt` from `vpd` away, turned by
+/// `vpr` (degrees about x, then y, then z; (0,0,0) looks down, +y up).
+Camera openscad_gimbal_camera(const Vec3& vpt, const Vec3& vpr, double vpd);
+/// OpenSCAD's colour scheme `name` (any case): {background, face colour}.
+std::optional<std::pair<Color, Color>> colorscheme_colors(const std::string& name);
 
 /// Prints one ray's segments in `raycast query`'s text format (also what a
 /// click in `raycast view` prints).

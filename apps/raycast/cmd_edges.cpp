@@ -32,7 +32,9 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 void run_edges(const EdgesCliOptions& opt) {
   EdgeOptions eo;
   parse_size(opt.size, eo.width, eo.height);
-  check_camera_flags(opt.camera);
+  CameraFlags camera_flags = opt.camera;
+  camera_flags.scene_path = opt.scene;
+  check_camera_flags(camera_flags);
   const std::string output = opt.output.empty() ? default_output(opt.scene, ".svg", "edges.svg") : opt.output;
   // Standard output is SVG unless the name says otherwise.
   const bool png = ends_with(output, ".png");
@@ -62,8 +64,8 @@ void run_edges(const EdgesCliOptions& opt) {
   eo.hidden = opt.hidden == "dashed";
   eo.vector = !png;  // the raster needs no rays across the edges
 
-  const Scene scene = load_scene(opt.scene);
-  eo.camera = choose_camera(scene, static_cast<double>(eo.width) / eo.height, opt.camera);
+  const Scene scene = load_scene(opt.scene, camera_flags.colorscheme);
+  eo.camera = choose_camera(scene, static_cast<double>(eo.width) / eo.height, camera_flags);
   const EdgeDrawing d = draw_edges(scene, eo);
   if (png)
     write_edges_png(output, d);
@@ -115,9 +117,7 @@ void add_edges_command(CLI::App& app) {
   cmd->add_option("-o,--output", opt->output,
                   "Output .svg or .png (- for SVG on standard output; default: SCENE.svg)");
   cmd->add_option("--size", opt->size, "Image size WIDTHxHEIGHT (default 800x600)");
-  cmd->add_option("--camera", opt->camera.camera, "EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z");
-  cmd->add_option("--projection", opt->camera.projection, "perspective or ortho");
-  cmd->add_option("--fov", opt->camera.fov, "Vertical field of view, degrees (perspective)");
+  add_camera_options(cmd, opt->camera, opt->size);
   cmd->add_option("--hidden", opt->hidden, "Hidden edges: none or dashed (SVG; default none)");
   cmd->add_option("--method", opt->method, "coherent (sparse rays, edges followed) or per-pixel");
   cmd->add_option("--step", opt->step,

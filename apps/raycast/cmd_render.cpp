@@ -17,10 +17,10 @@ namespace raycast::cli {
 namespace {
 
 struct RenderCliOptions {
-  std::string scene, output, depth, normals, ids;
+  std::string scene, output, depth, normals, ids, aovs;
   std::string size = "800x600";
-  std::string camera, projection, shadows = "on", aa = "none";
-  double fov = 0;
+  CameraFlags camera;
+  std::string shadows = "on", aa = "none";
   int max_depth = 3, samples = 4, threads = 0, max_size = 16384;
   uint64_t seed = 0;
   bool verbose = false, json = false, quiet = false;
@@ -41,7 +41,8 @@ void run_render(const RenderCliOptions& opt) {
     ro.aa = AntiAliasing::kAdaptive;
   else
     throw UsageError("--aa: expected none, grid, jitter or adaptive");
-  const CameraFlags camera_flags{opt.camera, opt.projection, opt.fov};
+  CameraFlags camera_flags = opt.camera;
+  camera_flags.scene_path = opt.scene;
   check_camera_flags(camera_flags);
   if (opt.samples < 1 || opt.samples > 1024) throw UsageError("--samples: expected 1 to 1024");
   if (opt.max_depth < 0 || opt.max_depth > 64) throw UsageError("--max-depth: expected 0 to 64");
@@ -53,10 +54,15 @@ void run_render(const RenderCliOptions& opt) {
   ro.samples = opt.samples;
   ro.threads = opt.threads;
   ro.seed = opt.seed;
-  ro.want_depth = !opt.depth.empty();
-  ro.want_normals = !opt.normals.empty();
-  ro.want_ids = !opt.ids.empty();
-  ro.srgb8 = true;  // the picture is written as an 8-bit PNG only
+  const std::string output = opt.output.empty() ? default_output(opt.scene, ".png", "out.png") : opt.output;
+  const bool exr_color = is_exr_path(output);
+  if (!opt.aovs.empty() && !is_exr_path(opt.aovs))
+    throw UsageError(fmt::format("--aovs: expected an OpenEXR file name (.exr), found '{}'", opt.aovs));
+  const bool aovs = !opt.aovs.empty();
+  ro.want_depth = !opt.depth.empty() || aovs || exr_color;  // an EXR's alpha is the depth's coverage
+  ro.want_normals = !opt.normals.empty() || aovs;
+  ro.want_ids = !opt.ids.empty() || aovs;
+  ro.srgb8 = !exr_color && !aovs;  // 8-bit sRGB codes are enough for a PNG
 
   // --threads holds for the whole command: loading (the BVH builds) and
   // writing (the PNG's compression) as well as the render.
@@ -64,7 +70,7 @@ void run_render(const RenderCliOptions& opt) {
   if (opt.threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, opt.threads);
   using Clock = std::chrono::steady_clock;
   const auto load_start = Clock::now();
-  const Scene scene = load_scene(opt.scene);
+  const Scene scene = load_scene(opt.scene, camera_flags.colorscheme);
   const double load_s = std::chrono::duration<double>(Clock::now() - load_start).count();
   ro.camera = choose_camera(scene, static_cast<double>(ro.width) / ro.height, camera_flags);
 
@@ -77,9 +83,12 @@ void run_render(const RenderCliOptions& opt) {
   const RenderResult result = render(scene, ro);
   if (progress_bar) fmt::print(stderr, "\r{:<50}\r", "");
 
-  const std::string output = opt.output.empty() ? default_output(opt.scene, ".png", "out.png") : opt.output;
   const auto write_start = Clock::now();
-  write_color_png(output, result);
+  if (exr_color)
+    write_color_exr(output, result);
+  else
+    write_color_png(output, result);
+  if (aovs) write_aovs(opt.aovs, result);
   const double write_s = std::chrono::duration<double>(Clock::now() - write_start).count();
   double depth_scale = 0;
   if (!opt.depth.empty()) depth_scale = write_depth(opt.depth, result);
@@ -111,18 +120,18 @@ void add_render_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("render", "Render a shaded picture (PNG), optionally depth/normal/id maps");
   cmd->add_option("scene", opt->scene, "Scene file (- for standard input)")->required();
-  cmd->add_option("-o,--output", opt->output, "Output PNG (- for standard output; default: SCENE.png)");
+  cmd->add_option("-o,--output", opt->output,
+                  "Output picture: .png (- for standard output; default: SCENE.png) or .exr (linear RGBA)");
   cmd->add_option("--size", opt->size, "Image size WIDTHxHEIGHT (default 800x600)");
-  cmd->add_option("--camera", opt->camera, "EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z");
-  cmd->add_option("--projection", opt->projection, "perspective or ortho");
-  cmd->add_option("--fov", opt->fov, "Vertical field of view, degrees (perspective)");
+  add_camera_options(cmd, opt->camera, opt->size);
   cmd->add_option("--shadows", opt->shadows, "on or off (default on)");
   cmd->add_option("--max-depth", opt->max_depth, "Reflection/refraction bounces (default 3)");
   cmd->add_option("--aa", opt->aa, "Anti-aliasing: none, grid, jitter or adaptive");
   cmd->add_option("--samples", opt->samples, "Rays per pixel for anti-aliasing (default 4)");
-  cmd->add_option("--depth", opt->depth, "Write a depth map (.pfm float, or .png 16-bit)");
-  cmd->add_option("--normals", opt->normals, "Write a normal map (.png or .pfm)");
-  cmd->add_option("--ids", opt->ids, "Write the visible surfaces' ids as colours (.png)");
+  cmd->add_option("--depth", opt->depth, "Write a depth map (.pfm or .exr float, or .png 16-bit)");
+  cmd->add_option("--normals", opt->normals, "Write a normal map (.png, .pfm or .exr)");
+  cmd->add_option("--ids", opt->ids, "Write the visible surfaces' ids (.png colours, or .exr uint32)");
+  cmd->add_option("--aovs", opt->aovs, "Write colour, depth, normals and ids as parts of one OpenEXR file");
   cmd->add_option("--threads", opt->threads, "Threads (default: all cores)");
   cmd->add_option("--max-size", opt->max_size, "Largest width or height accepted (default 16384)");
   cmd->add_option("--seed", opt->seed, "Seed for jittered sampling");

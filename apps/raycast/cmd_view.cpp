@@ -457,15 +457,17 @@ void run_view(const ViewCliOptions& opt) {
   int width = 0, height = 0;
   parse_size(opt.size, width, height);
   if (width > 8192 || height > 8192) throw UsageError("--size: a window up to 8192x8192");
-  check_camera_flags(opt.camera);
+  CameraFlags camera_flags = opt.camera;
+  camera_flags.scene_path = opt.scene;
+  check_camera_flags(camera_flags);
   if (opt.frames < 0) throw UsageError("--frames: expected a positive count");
   if ((opt.frames > 0) != opt.orbit) throw UsageError("--frames N and --orbit go together");
   if (opt.still && opt.orbit) throw UsageError("--still and --orbit are separate benchmarks");
   if (opt.json && !opt.orbit && !opt.still)
     throw UsageError("--json goes with --frames N --orbit or --still");
 
-  Scene scene = load_scene(opt.scene);
-  const Camera camera = choose_camera(scene, static_cast<double>(width) / height, opt.camera);
+  Scene scene = load_scene(opt.scene, camera_flags.colorscheme);
+  const Camera camera = choose_camera(scene, static_cast<double>(width) / height, camera_flags);
   outside_leak_check([&] {
     const SdlSession sdl;
     Viewer viewer(opt, std::move(scene), camera, width, height);
@@ -486,9 +488,7 @@ void add_view_command(CLI::App& app) {
       "view", "Open a window on the scene: orbit, pan, zoom; reloads the file when it is saved");
   cmd->add_option("scene", opt->scene, "Scene file (- for standard input: no reloading)")->required();
   cmd->add_option("--size", opt->size, "Window size WIDTHxHEIGHT (default 800x600)");
-  cmd->add_option("--camera", opt->camera.camera, "EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z");
-  cmd->add_option("--projection", opt->camera.projection, "perspective or ortho");
-  cmd->add_option("--fov", opt->camera.fov, "Vertical field of view, degrees (perspective)");
+  add_camera_options(cmd, opt->camera, opt->size);
   cmd->add_option("--frames", opt->frames,
                   "Benchmark: render N frames of an orbit (with --orbit), then exit");
   cmd->add_flag("--orbit", opt->orbit, "Benchmark: turn once about the model's centre in --frames frames");

@@ -87,9 +87,15 @@ std::string default_output(const std::string& scene, const std::string& extensio
 std::vector<std::string> g_defines;
 Facets g_facets = Facets::kAuto;
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, const std::string& colorscheme) {
   LoadOptions options;
   options.facets = g_facets;
+  if (!colorscheme.empty()) {
+    const auto colors = colorscheme_colors(colorscheme);
+    if (!colors) throw UsageError(fmt::format("--colorscheme: unknown scheme '{}'", colorscheme));
+    options.background = colors->first;
+    options.default_color = colors->second;
+  }
   if (path == "-") {
     std::string text{std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()};
     return Scene::from_string(text, "<stdin>", options);
@@ -115,68 +121,6 @@ void parse_size(const std::string& text, int& w, int& h) {
   }
   if (!ok || w <= 0 || h <= 0)
     throw UsageError(fmt::format("--size: expected WIDTHxHEIGHT, found '{}'", text));
-}
-
-namespace {
-
-// OpenSCAD's --camera=EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z.
-void parse_camera(const std::string& text, Camera& c) {
-  std::vector<double> v;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    const size_t comma = std::min(text.find(',', pos), text.size());
-    const std::string part = text.substr(pos, comma - pos);
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (part.empty() || used != part.size() || !std::isfinite(x))
-      throw UsageError(fmt::format(
-          "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
-    v.push_back(x);
-    pos = comma + 1;
-  }
-  if (v.size() == 7)
-    throw UsageError(
-        "--camera: OpenSCAD's gimbal form (7 numbers) is not supported; give EYE,CENTER (6 numbers)");
-  if (v.size() != 6)
-    throw UsageError(fmt::format(
-        "--camera: expected six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found {}", v.size()));
-  c.eye = {v[0], v[1], v[2]};
-  c.center = {v[3], v[4], v[5]};
-  if (!(dot(c.center - c.eye, c.center - c.eye) > 0))
-    throw UsageError("--camera: the eye and the centre must differ");
-  // Z up, unless the view is straight up or down.
-  c.up = length(cross(c.center - c.eye, Vec3{0, 0, 1})) > 1e-9 * length(c.center - c.eye) ? Vec3{0, 0, 1}
-                                                                                          : Vec3{0, 1, 0};
-}
-
-}  // namespace
-
-void check_camera_flags(const CameraFlags& flags) {
-  if (flags.projection != "" && flags.projection != "perspective" && flags.projection != "ortho")
-    throw UsageError("--projection: expected perspective or ortho");
-  if (flags.fov != 0 && !(flags.fov > 0 && flags.fov < 180))
-    throw UsageError("--fov: expected an angle between 0 and 180");
-}
-
-Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags) {
-  check_camera_flags(flags);
-  const bool ortho_flag = flags.projection == "ortho";
-  Camera cam = scene.camera().present && flags.camera.empty()
-                   ? scene.camera()
-                   : automatic_camera(scene, aspect, ortho_flag, flags.fov > 0 ? flags.fov : 45);
-  if (!flags.camera.empty()) {
-    parse_camera(flags.camera, cam);
-    if (flags.projection.empty()) cam.orthographic = false;
-    // An orthographic view keeps the height that frames the model.
-  }
-  if (!flags.projection.empty()) cam.orthographic = ortho_flag;
-  if (flags.fov > 0) cam.fov = flags.fov;
-  return cam;
 }
 
 }  // namespace raycast::cli

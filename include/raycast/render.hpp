@@ -83,7 +83,18 @@ void write_color_png(const std::string& path, const RenderResult& result);
 double write_depth(const std::string& path, const RenderResult& result);
 /// Normals: ".pfm" (3 floats) or ".png" (n·0.5 + 0.5 per channel, misses black).
 void write_normals(const std::string& path, const RenderResult& result);
-/// Surface ids as distinct colours (PNG), misses black.
+/// Surface ids as distinct colours (PNG), misses black; ".exr": the
+/// primitive index as uint32 (channel "id"), 4294967295 for a miss.
 void write_ids(const std::string& path, const RenderResult& result);
+
+/// OpenEXR (".exr"; see docs/outputs.md): depth maps as channel "depth.Z"
+/// (+inf for a miss), normals as "normal.X/Y/Z", ids as above. The colour
+/// as "R G B A", linear float32, premultiplied by the centre ray's coverage
+/// (a miss is transparent; opaque everywhere when the render kept no depth).
+bool is_exr_path(const std::string& path);
+void write_color_exr(const std::string& path, const RenderResult& result);
+/// Every pass the render kept in one multi-part file: parts "rgba",
+/// "depth", "normal", "id" (those present).
+void write_aovs(const std::string& path, const RenderResult& result);
 
 }  // namespace raycast

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <span>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -122,6 +123,9 @@ inline constexpr int kMaxAutoFacets = 12;
 struct LoadOptions {
   Facets facets = Facets::kAuto;
   std::vector<std::string> defines;  // NAME=VALUE for a .scad model, passed to openscad as -D
+  /// Replace the background and the default material's colour (what has no
+  /// color() or material()), as OpenSCAD's --colorscheme does.
+  std::optional<Color> background, default_color;
 };
 
 class Scene {
@@ -153,6 +157,12 @@ class Scene {
                 std::vector<size_t>& offsets) const;
 
   Bounds bounds() const;
+  /// The box OpenSCAD 2021.01's preview frames with --viewall and
+  /// --autocenter: the union of the boxes of every primitive that is not
+  /// subtracted (not a later operand of an odd number of differences),
+  /// '%' background ones included. Every operand of an intersection is in
+  /// it whole, so it can be larger than bounds().
+  Bounds preview_bounds() const;
   SceneStats stats() const;
   int primitive_count() const;
   const PrimitiveInfo& primitive(int index) const;

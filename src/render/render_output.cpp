@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "io/exr.hpp"
 #include "io/image.hpp"
 #include "raycast/render.hpp"
 
@@ -17,12 +18,70 @@ bool ends_with(const std::string& s, const std::string& suffix) {
                                                  [](char a, char b) { return std::tolower(a) == b; });
 }
 
-void require_png_or_pfm(const std::string& path, const char* what) {
-  if (!ends_with(path, ".png") && !ends_with(path, ".pfm"))
-    throw Error(FileLoc{path}, std::string(what) + " must be written to a .png or a .pfm file");
+void require_map_format(const std::string& path, const char* what) {
+  if (!ends_with(path, ".png") && !ends_with(path, ".pfm") && !ends_with(path, ".exr"))
+    throw Error(FileLoc{path}, std::string(what) + " must be written to a .png, .pfm or .exr file");
+}
+
+// The EXR parts of a render, each over the result's own arrays (rgba and
+// ids need their own: alpha, and the id of a miss).
+struct ExrPasses {
+  std::vector<float> rgba;
+  std::vector<uint32_t> ids;
+
+  ExrPart color(const RenderResult& r) {
+    // Linear light, premultiplied by the centre ray's coverage, as OpenEXR
+    // expects: a miss is transparent black; without a depth pass every
+    // pixel is opaque.
+    const size_t n = static_cast<size_t>(r.width) * r.height;
+    rgba.assign(4 * n, 1.0f);
+    for (size_t i = 0; i < n; ++i) {
+      const bool hit = r.depth.empty() || std::isfinite(r.depth[i]);
+      for (int k = 0; k < 3; ++k)
+        rgba[4 * i + k] = !hit                ? 0.0f
+                          : r.color.empty() ? srgb_to_linear(r.srgb8[3 * i + k] / 255.0f)
+                                            : r.color[3 * i + k];
+      rgba[4 * i + 3] = hit ? 1.0f : 0.0f;
+    }
+    return {"rgba", {{"R", rgba.data(), nullptr, 4, 0}, {"G", rgba.data(), nullptr, 4, 1},
+                     {"B", rgba.data(), nullptr, 4, 2}, {"A", rgba.data(), nullptr, 4, 3}}};
+  }
+  static ExrPart depth(const RenderResult& r) { return {"depth", {{"depth.Z", r.depth.data(), nullptr, 1, 0}}}; }
+  static ExrPart normals(const RenderResult& r) {
+    return {"normal", {{"normal.X", r.normals.data(), nullptr, 3, 0}, {"normal.Y", r.normals.data(), nullptr, 3, 1},
+                       {"normal.Z", r.normals.data(), nullptr, 3, 2}}};
+  }
+  ExrPart id(const RenderResult& r) {
+    // RenderResult counts from 1 with 0 for a miss; the file holds the
+    // primitive index itself, and 4294967295 for a miss.
+    ids.resize(r.ids.size());
+    for (size_t i = 0; i < r.ids.size(); ++i) ids[i] = r.ids[i] == 0 ? 0xffffffffu : r.ids[i] - 1;
+    return {"id", {{"id", nullptr, ids.data(), 1, 0}}};
+  }
+};
+
+void write_one_part(const std::string& path, const RenderResult& r, ExrPart part) {
+  write_exr(path, r.width, r.height, {std::move(part)});
 }
 
 }  // namespace
+
+bool is_exr_path(const std::string& path) { return ends_with(path, ".exr"); }
+
+void write_color_exr(const std::string& path, const RenderResult& r) {
+  ExrPasses passes;
+  write_one_part(path, r, passes.color(r));
+}
+
+void write_aovs(const std::string& path, const RenderResult& r) {
+  if (!is_exr_path(path)) throw Error(FileLoc{path}, "--aovs writes an OpenEXR file: name it .exr");
+  ExrPasses passes;
+  std::vector<ExrPart> parts{passes.color(r)};
+  if (!r.depth.empty()) parts.push_back(ExrPasses::depth(r));
+  if (!r.normals.empty()) parts.push_back(ExrPasses::normals(r));
+  if (!r.ids.empty()) parts.push_back(passes.id(r));
+  write_exr(path, r.width, r.height, parts);
+}
 
 void write_color_png(const std::string& path, const RenderResult& r) {
   if (!r.srgb8.empty()) {
@@ -39,7 +98,11 @@ void write_color_png(const std::string& path, const RenderResult& r) {
 }
 
 double write_depth(const std::string& path, const RenderResult& r) {
-  require_png_or_pfm(path, "a depth map");
+  require_map_format(path, "a depth map");
+  if (is_exr_path(path)) {
+    write_one_part(path, r, ExrPasses::depth(r));
+    return 1;
+  }
   if (ends_with(path, ".pfm")) {
     write_pfm(path, r.width, r.height, 1, r.depth.data());
     return 1;
@@ -59,7 +122,11 @@ double write_depth(const std::string& path, const RenderResult& r) {
 }
 
 void write_normals(const std::string& path, const RenderResult& r) {
-  require_png_or_pfm(path, "a normal map");
+  require_map_format(path, "a normal map");
+  if (is_exr_path(path)) {
+    write_one_part(path, r, ExrPasses::normals(r));
+    return;
+  }
   if (ends_with(path, ".pfm")) {
     write_pfm(path, r.width, r.height, 3, r.normals.data());
     return;
@@ -77,6 +144,11 @@ void write_normals(const std::string& path, const RenderResult& r) {
 }
 
 void write_ids(const std::string& path, const RenderResult& r) {
+  if (is_exr_path(path)) {
+    ExrPasses passes;
+    write_one_part(path, r, passes.id(r));
+    return;
+  }
   std::vector<uint8_t> bytes(r.ids.size() * 3);
   for (size_t i = 0; i < r.ids.size(); ++i) {
     if (r.ids[i] == 0) continue;

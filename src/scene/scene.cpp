@@ -74,10 +74,19 @@ Scene Scene::from_string(std::string_view text, const std::string& name) {
   return from_string(text, name, LoadOptions{});
 }
 
+namespace {
+// LoadOptions' colours, over what the scene file set.
+std::shared_ptr<Scene::Impl> with_colors(std::shared_ptr<Scene::Impl> impl, const LoadOptions& options) {
+  if (options.background) impl->background = *options.background;
+  if (options.default_color) impl->materials.front().color = *options.default_color;
+  return impl;
+}
+}  // namespace
+
 Scene Scene::from_string(std::string_view text, const std::string& name, const LoadOptions& options) {
   BuildOptions build;
   build.facets = options.facets;
-  return Scene(build_scene(text, name, build));
+  return Scene(with_colors(build_scene(text, name, build), options));
 }
 
 Scene Scene::load_openscad(const std::string& path, const std::vector<std::string>& defines) {
@@ -89,7 +98,8 @@ Scene Scene::load_file(const std::string& path) { return load_file(path, LoadOpt
 Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
   BuildOptions build;
   build.facets = options.facets;
-  if (has_extension(path, ".scad")) return Scene(build_openscad_scene(path, options.defines, build));
+  if (has_extension(path, ".scad"))
+    return Scene(with_colors(build_openscad_scene(path, options.defines, build), options));
   if (!options.defines.empty())
     throw Error(FileLoc{path, 0, 0}, "definitions (-D) are only for a .scad model");
   std::error_code ec;
@@ -125,7 +135,7 @@ Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
     text.append(chunk, static_cast<size_t>(in.gcount()));
   if (in.bad()) throw Error(FileLoc{path, 0, 0}, "cannot read file");
   // Eric Haines' NFF (the SPD benchmark scenes) by its extension.
-  if (has_extension(path, ".nff")) return Scene(build_nff_scene(std::move(text), path));
+  if (has_extension(path, ".nff")) return Scene(with_colors(build_nff_scene(std::move(text), path), options));
   return from_string(text, path, options);
 }
 
@@ -185,6 +195,43 @@ void Scene::segments(std::span<const Ray> rays, std::vector<Segment>& segments,
 }
 
 Bounds Scene::bounds() const { return impl_->bounds; }
+
+Bounds Scene::preview_bounds() const {
+  const CsgTree& tree = impl_->tree;
+  Box box;
+  // The enclosing operations of the node being read, with whether the
+  // node's place is subtracted: a later operand of an odd number of
+  // differences.
+  struct Open {
+    uint32_t index, end;
+    bool subtracted;
+  };
+  std::vector<Open> open;
+  for (uint32_t i = 0; i < tree.nodes.size(); ++i) {
+    while (!open.empty() && open.back().end <= i) open.pop_back();
+    bool subtracted = false;
+    if (!open.empty()) {
+      const Open& parent = open.back();
+      subtracted = parent.subtracted != (tree.nodes[parent.index].kind == CsgKind::kDifference && i != parent.index + 1);
+    }
+    const CsgNode& node = tree.nodes[i];
+    if (node.kind == CsgKind::kPrimitive) {
+      const Box& b = tree.primitives[node.primitive].world_box;
+      if (!subtracted && b.bounded()) box.extend(b);
+    } else {
+      open.push_back({i, node.end, subtracted});
+    }
+  }
+  for (size_t p = 0; p < impl_->primitive_info.size(); ++p)
+    if (impl_->primitive_info[p].background && tree.primitives[p].world_box.bounded())
+      box.extend(tree.primitives[p].world_box);
+  Bounds out;
+  if (box.empty()) return out;
+  out.lo = box.lo;
+  out.hi = box.hi;
+  out.empty = false;
+  return out;
+}
 SceneStats Scene::stats() const { return impl_->stats; }
 int Scene::primitive_count() const { return static_cast<int>(impl_->tree.primitives.size()); }
 const PrimitiveInfo& Scene::primitive(int index) const {
