@@ -258,7 +258,7 @@ Camera openscad_gimbal_camera(const Vec3& vpt, const Vec3& vpr, double vpd) {
   // The view transform is Rx(90 - RX) Ry(-RY) Rz(-RZ) after moving vpt to
   // the origin, with the eye at (0, -DIST, 0) and z up; its inverse places
   // the eye and the up direction in the world.
-  auto to_world = [&](Vec3 p) { return rotate_z(rotate_y(rotate_x(p, vpr.x - 90), vpr.y), vpr.z); };
+  auto to_world = [&](const Vec3& p) { return rotate_z(rotate_y(rotate_x(p, vpr.x - 90), vpr.y), vpr.z); };
   Camera c;
   c.present = true;
   c.center = vpt;

@@ -64,6 +64,7 @@ void write_exr(const std::string& path, int width, int height, const std::vector
       file.writePixels(height);
     } else {
       std::vector<Imf::Header> headers;
+      headers.reserve(parts.size());
       for (const ExrPart& p : parts) headers.push_back(header_for(width, height, p, true));
       Imf::MultiPartOutputFile file(temp.c_str(), headers.data(), static_cast<int>(headers.size()));
       for (size_t i = 0; i < parts.size(); ++i) {
