@@ -91,13 +91,25 @@ target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_
 # their compiler cache) stay as they were.
 # (-isystem: GDAL's headers are not ours to lint; clang-tidy's header filter matches */include/*.)
 find_package(GDAL REQUIRED)
-target_link_libraries(raycast PRIVATE $<BUILD_INTERFACE:${GDAL_LIBRARY}> $<INSTALL_INTERFACE:GDAL::GDAL>)
+# Not linked: src/terrain/gdal_lazy.cpp opens libgdal by its soname when a
+# height map first needs it, so that other commands do not load it and the
+# ~110 libraries it needs at start-up (issue 24: `raycast --version` took 180 M
+# instructions with them).
+file(REAL_PATH "${GDAL_LIBRARY}" RAYCAST_GDAL_REAL)
+# (Its soname is the file name up to the major version: libgdal.so.32.3.6.2's
+# is libgdal.so.32; file(READ_ELF) reads none here.)
+get_filename_component(RAYCAST_GDAL_SONAME "${RAYCAST_GDAL_REAL}" NAME)
+string(REGEX REPLACE "^(lib[^.]*\\.so\\.[0-9]+).*$" "\\1" RAYCAST_GDAL_SONAME "${RAYCAST_GDAL_SONAME}")
+target_link_libraries(raycast PRIVATE ${CMAKE_DL_LIBS})
 set(RAYCAST_GDAL_INCLUDES "")
 foreach(dir ${GDAL_INCLUDE_DIRS})
   list(APPEND RAYCAST_GDAL_INCLUDES "-isystem" "${dir}")
 endforeach()
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp
+                            ${PROJECT_SOURCE_DIR}/src/terrain/gdal_lazy.cpp PROPERTIES COMPILE_OPTIONS
                             "${RAYCAST_GDAL_INCLUDES}")
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/gdal_lazy.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "RAYCAST_GDAL_SONAME=\"${RAYCAST_GDAL_SONAME}\"")
 
 # Volume rendering (src/volume): zlib for .nii.gz and gzip NRRD / compressed
 # MetaImage voxels; nlohmann_json (header-only) for transfer function files.

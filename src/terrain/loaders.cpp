@@ -15,6 +15,8 @@
 
 #include "io/image.hpp"
 #include "terrain/height_field.hpp"
+// Last: renames the GDAL calls below to the table opened on first use.
+#include "terrain/gdal_lazy.hpp"
 
 namespace raycast::terrain {
 
