@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <raycast/render.hpp>
 #include <thread>
@@ -25,6 +26,17 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The process's peak resident memory so far, in MiB: /proc/self/status's
+// VmHWM (the kernel's high-water mark of the resident set: the heap, the
+// program and the shared libraries it touched). -1 where there is none.
+double peak_rss_mb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // "VmHWM:   1234 kB"
+  return -1;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -42,6 +54,9 @@ void run_bench(const BenchOptions& opt) {
   const auto load_start = std::chrono::steady_clock::now();
   const Scene scene = load_scene(opt.scene);
   const double load_s = seconds_since(load_start);
+  // The peak once the scene is loaded (before this command's own buffers of
+  // a million camera rays and their hits), and at the end.
+  const double load_peak_mb = peak_rss_mb();
   const Camera camera = choose_camera(scene, static_cast<double>(width) / height, CameraFlags{});
 
   // Primary rays, first hit only: the kernel's throughput, the figure Embree
@@ -92,17 +107,21 @@ void run_bench(const BenchOptions& opt) {
                                 {"frame_seconds", frame},
                                 {"frame_rays", frame_rays},
                                 {"frame_mrays_per_s", static_cast<double>(frame_rays) / frame / 1e6},
-                                {"max_depth", opt.max_depth}};
+                                {"max_depth", opt.max_depth},
+                                {"load_peak_rss_mb", load_peak_mb},
+                                {"peak_rss_mb", peak_rss_mb()}};
     fmt::print("{}\n", out.dump());
     return;
   }
   fmt::print("scene {}: {} primitives, {}x{}, {} threads, median of {}\n", opt.scene, scene.primitive_count(),
              width, height, threads, opt.repeat);
-  fmt::print("  load {:.1f} ms (BVH build {:.1f} ms)\n", load_s * 1e3, stats.bvh_build_ms);
+  fmt::print("  load {:.1f} ms (BVH build {:.1f} ms), peak resident memory {:.1f} MiB after it\n", load_s * 1e3,
+             stats.bvh_build_ms, load_peak_mb);
   fmt::print("  primary rays (first hit): {:.3f} s, {:.2f} Mrays/s, {:.1f} % hit\n", cast, mrays,
              100.0 * static_cast<double>(hit_count) / static_cast<double>(rays.size()));
   fmt::print("  frame (shading, shadows, depth {}): {:.3f} s, {} rays, {:.2f} Mrays/s\n", opt.max_depth,
              frame, frame_rays, static_cast<double>(frame_rays) / frame / 1e6);
+  fmt::print("  peak resident memory {:.1f} MiB\n", peak_rss_mb());
 }
 
 }  // namespace

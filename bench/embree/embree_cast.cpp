@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -356,15 +357,48 @@ nlohmann::json agreement_json(const Agreement& a) {
   return {{"fraction", a.fraction}, {"hit_miss", a.hit_miss}, {"distance", a.distance}};
 }
 
+// A field of /proc/self/status in MiB ("VmRSS", "VmHWM"); -1 without one.
+double status_mb(const std::string& key) {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind(key + ":", 0) == 0) return std::stod(line.substr(key.size() + 1)) / 1024.0;
+  return -1;
+}
+
+// Sets VmHWM back to the current resident set (Linux 4.0 and later), so
+// that the next VmHWM is the peak of what follows. False where refused.
+bool reset_peak_rss() {
+  std::ofstream clear("/proc/self/clear_refs");
+  clear << "5";
+  return static_cast<bool>(clear.flush());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
+  // Memory (issue 24): what an Embree program of its own would hold at its
+  // peak with the scene: this process's resident set before anything is
+  // loaded (the program and its libraries), the scene file's text (a loader
+  // reads it once), Embree's input arrays, and the resident memory Embree's
+  // device and BVH build add at their peak. (This program loads the scene
+  // with raycast, to cast raycast's own rays and compare the hits; that
+  // memory is not Embree's and is left out.)
+  const double start_mb = status_mb("VmRSS");
   try {
     const auto load_start = std::chrono::steady_clock::now();
     const raycast::Scene scene = raycast::Scene::load_file(opt.scene);
     const double load_s = seconds_since(load_start);
     const Geometry geometry = collect(scene);
+    const double geometry_mb =
+        static_cast<double>(sizeof(float) * (geometry.tri_vertices.size() + geometry.spheres.size() +
+                                             geometry.cone_vertices.size()) +
+                            sizeof(uint32_t) * geometry.tri_indices.size()) /
+        (1024.0 * 1024.0);
+    double scene_file_mb = 0;
+    if (std::ifstream file{opt.scene, std::ios::binary | std::ios::ate})
+      scene_file_mb = static_cast<double>(file.tellg()) / (1024.0 * 1024.0);
     const raycast::Camera camera =
         scene.camera().present
             ? scene.camera()
@@ -381,6 +415,8 @@ int main(int argc, char** argv) {
     }
 
     tbb::task_arena arena(opt.threads);
+    const bool peak_reset = reset_peak_rss();
+    const double before_device_mb = status_mb("VmRSS");
     RTCDevice device = rtcNewDevice(nullptr);
     if (!device) throw std::runtime_error("rtcNewDevice failed");
     rtcSetDeviceErrorFunction(device, on_embree_error, nullptr);
@@ -388,6 +424,7 @@ int main(int argc, char** argv) {
     // Builds and casts inside the arena so that Embree's TBB work uses
     // exactly opt.threads threads, like raycast bench --threads.
     RTCScene escene = nullptr;
+    double build_peak_mb = -1;
     std::vector<double> build_s, single_s, packet_s;
     std::vector<float> t_single(rays.size()), t_packet(rays.size());
     std::vector<raycast::Hit> ref(rays.size());
@@ -398,6 +435,7 @@ int main(int argc, char** argv) {
         escene = build_scene(device, geometry, s);
         build_s.push_back(s);
       }
+      if (peak_reset) build_peak_mb = status_mb("VmHWM") - before_device_mb;
       for (int i = 0; i < opt.repeat; ++i) {
         const auto start = std::chrono::steady_clock::now();
         cast_single(escene, rays_f, t_single);
@@ -427,6 +465,13 @@ int main(int argc, char** argv) {
           {"spheres", geometry.spheres.size() / 4},
           {"cones", geometry.cone_vertices.size() / 8}}},
         {"build_ms", median(build_s) * 1e3},
+        {"memory",
+         {{"program_mb", start_mb},
+          {"scene_file_mb", scene_file_mb},
+          {"geometry_mb", geometry_mb},
+          {"device_and_build_peak_mb", build_peak_mb},
+          // The sum: Embree's peak resident memory with the scene, its loader included.
+          {"embree_peak_rss_mb", build_peak_mb < 0 ? -1 : start_mb + scene_file_mb + geometry_mb + build_peak_mb}}},
         {"primary_seconds", median(single_s)},
         {"primary_mrays_per_s", n / median(single_s) / 1e6},
         {"hit_fraction", static_cast<double>(single.hits) / n},
