@@ -17,7 +17,8 @@
 # Defaults: every kind, sizes s,m,l, seed 24, 1024x1024, 2 threads, 5 runs.
 # --keep DIR keeps the scenes, the last pictures and the masks' difference
 # images (NAME.maskdiff.ppm: white where only raycast sees an object, red
-# where only POV-Ray does). Builds in build/ (RAYCAST_BUILD_DIR overrides).
+# where only POV-Ray does). Builds in build/ (RAYCAST_BUILD_DIR overrides), or
+# runs the binary RAYCAST names as it is.
 # Exit 1 when a scene's masks agree on less than 99.5 % of the pixels.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -55,9 +56,14 @@ gen=(python3 bench/csg_family/make_family.py "$out/scenes" --sizes "$sizes" --se
 [ -n "$kinds" ] && gen+=(--kinds "$kinds")
 "${gen[@]}"
 
-build=${RAYCAST_BUILD_DIR:-build}
-[ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" --target raycast_cli >/dev/null
+if [ -n "${RAYCAST:-}" ]; then
+  rc=$RAYCAST
+else
+  build=${RAYCAST_BUILD_DIR:-build}
+  [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" --target raycast_cli >/dev/null
+  rc=$build/raycast
+fi
 
 now() { date +%s.%N; }
 while read -r name objects; do
@@ -74,7 +80,7 @@ while read -r name objects; do
     fi
     t1=$(now)
     # B: raycast, shadows on (its default), reflections to depth 5 like POV-Ray's default.
-    "$build/raycast" render "$out/scenes/$name.csg" --size "$size" --threads "$threads" --max-depth 5 --quiet \
+    "$rc" render "$out/scenes/$name.csg" --size "$size" --threads "$threads" --max-depth 5 --quiet \
       -o "$out/$name.raycast.png"
     t2=$(now)
     awk -v s="$name" -v n="$objects" -v a="$t0" -v b="$t1" -v c="$t2" \
@@ -83,7 +89,7 @@ while read -r name objects; do
   if [ "$masks" = 1 ]; then
     povray "+I$out/scenes/$name.mask.pov" "+O$out/$name.povray.ppm" "+W$width" "+H$height" "+WT$threads" \
       -A -D -P +FP 2>/dev/null
-    "$build/raycast" render "$out/scenes/$name.mask.csg" --size "$size" --threads "$threads" --max-depth 5 --quiet \
+    "$rc" render "$out/scenes/$name.mask.csg" --size "$size" --threads "$threads" --max-depth 5 --quiet \
       -o "$out/$name.mask.png" --depth "$out/$name.depth.pfm"
   fi
   if [ -n "$keep" ]; then
