@@ -93,6 +93,9 @@ class CsgEvaluator {
     double t0, t1;
     bool first_only;
     bool started;
+    // [t0, t1] is already clipped to the node's box, which the ray meets
+    // (the parent's pass-over test clipped it): not clipped again.
+    bool clipped = false;
   };
   // The subtree at `root` over [t0, t1] into lists_[0].
   void evaluate(const CsgTree& tree, uint32_t root, const RayD& ray, double t0, double t1, bool first_only,

@@ -64,7 +64,7 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
       SpanList& acc = lists_[f.slot];
       acc.clear();
       double t0 = f.t0, t1 = f.t1;
-      if (!clip_to_box(node.box, slabs, t0, t1) || node.kind == CsgKind::kEmpty) {
+      if (!f.clipped && (!clip_to_box(node.box, slabs, t0, t1) || node.kind == CsgKind::kEmpty)) {
         finished = true;
       } else if (node.kind == CsgKind::kPrimitive) {
         if (!enabled || (*enabled)[node.primitive])
@@ -113,6 +113,10 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
       }
     }
     uint32_t next = f.next_child;
+    // The next child's range clipped to its box, when the pass-over below
+    // has done it (the same clip its frame would make).
+    double next_t0 = f.t0, next_t1 = f.t1;
+    bool next_clipped = false;
     if (!finished && node.bvh != CsgNode::kNoBvh) {
       next = next_bvh_child(tree, slabs, f);
       finished = next == kNoChild;
@@ -126,7 +130,12 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
       while (next < node.end) {
         const CsgNode& c = tree.nodes[next];
         double c0 = f.t0, c1 = f.t1;
-        if (c.kind != CsgKind::kEmpty && clip_to_box(c.box, slabs, c0, c1)) break;
+        if (c.kind != CsgKind::kEmpty && clip_to_box(c.box, slabs, c0, c1)) {
+          next_t0 = c0;
+          next_t1 = c1;
+          next_clipped = true;
+          break;
+        }
         if (node.kind == CsgKind::kIntersection ||
             (node.kind == CsgKind::kDifference && f.children_done == 0)) {
           lists_[f.slot].clear();
@@ -143,10 +152,10 @@ void CsgEvaluator::evaluate(const CsgTree& tree, uint32_t root, const RayD& ray,
       continue;
     }
     // Descend into the next child; its BVH stack (if any) starts above ours.
-    const Frame child{next, 0,         f.slot + 1,
-                      0,    f.bvh_top, f.bvh_top,
-                      f.t0, f.t1,      f.first_only && node.kind == CsgKind::kUnion,
-                      false};
+    const Frame child{next,    0,         f.slot + 1,
+                      0,       f.bvh_top, f.bvh_top,
+                      next_t0, next_t1,   f.first_only && node.kind == CsgKind::kUnion,
+                      false,   next_clipped};
     frames_.push_back(child);
   }
 }
