@@ -415,6 +415,9 @@ int main(int argc, char** argv) {
     }
 
     tbb::task_arena arena(opt.threads);
+    // This program's result buffers first, so that the peak below is Embree's alone.
+    std::vector<float> t_single(rays.size()), t_packet(rays.size());
+    std::vector<raycast::Hit> ref(rays.size());
     const bool peak_reset = reset_peak_rss();
     const double before_device_mb = status_mb("VmRSS");
     RTCDevice device = rtcNewDevice(nullptr);
@@ -426,8 +429,6 @@ int main(int argc, char** argv) {
     RTCScene escene = nullptr;
     double build_peak_mb = -1;
     std::vector<double> build_s, single_s, packet_s;
-    std::vector<float> t_single(rays.size()), t_packet(rays.size());
-    std::vector<raycast::Hit> ref(rays.size());
     arena.execute([&] {
       for (int i = 0; i < opt.repeat; ++i) {
         if (escene) rtcReleaseScene(escene);
