@@ -49,6 +49,7 @@
 namespace raycast::terrain::gdal_lazy {
 
 struct Api {
+// NOLINTNEXTLINE(bugprone-macro-parentheses): `name` is a declarator, not an expression
 #define RAYCAST_GDAL_MEMBER(name) decltype(&::name) name = nullptr;
   RAYCAST_GDAL_FUNCTIONS(RAYCAST_GDAL_MEMBER)
 #undef RAYCAST_GDAL_MEMBER
