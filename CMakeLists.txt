@@ -102,6 +102,21 @@ set_source_files_properties(${PROJECT_SOURCE_DIR}/src/terrain/loaders.cpp PROPER
 # Volume rendering (src/volume): zlib for .nii.gz and gzip NRRD / compressed
 # MetaImage voxels; nlohmann_json (header-only) for transfer function files.
 target_link_libraries(raycast_volume PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
+# DICOM series (src/volume/dicom.cpp) through GDCM (Debian's libgdcm-dev):
+# its headers for that file only, as -isystem (not ours to lint), and its
+# libraries linked into raycast. Found by name: GDCM's CMake package lists
+# the gdcm-tools programs too and warns at every configure where they are
+# not installed.
+find_path(RAYCAST_GDCM_INCLUDE gdcmImageReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
+set(RAYCAST_GDCM_LIBRARIES "")
+foreach(lib gdcmMSFF gdcmIOD gdcmDSED gdcmDICT gdcmCommon)
+  find_library(RAYCAST_${lib} ${lib} REQUIRED)
+  list(APPEND RAYCAST_GDCM_LIBRARIES ${RAYCAST_${lib}})
+endforeach()
+target_link_libraries(raycast PRIVATE ${RAYCAST_GDCM_LIBRARIES})
+set(RAYCAST_GDCM_INCLUDES "-isystem" "${RAYCAST_GDCM_INCLUDE}")
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/volume/dicom.cpp PROPERTIES COMPILE_OPTIONS
+                            "${RAYCAST_GDCM_INCLUDES}")
 
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
@@ -133,6 +148,10 @@ if(RAYCAST_BUILD_TESTS)
   target_link_libraries(raycast_tests PRIVATE ${GDAL_LIBRARY})
   file(GLOB RAYCAST_TERRAIN_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/terrain/*_test.cpp)
   set_source_files_properties(${RAYCAST_TERRAIN_TESTS} PROPERTIES COMPILE_OPTIONS "${RAYCAST_GDAL_INCLUDES}")
+  # tests/volume/dicom_test.cpp writes DICOM series with GDCM's writer.
+  target_link_libraries(raycast_tests PRIVATE ${RAYCAST_GDCM_LIBRARIES})
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/volume/dicom_test.cpp PROPERTIES COMPILE_OPTIONS
+                              "${RAYCAST_GDCM_INCLUDES}")
   include(GoogleTest)
   gtest_discover_tests(raycast_tests DISCOVERY_TIMEOUT 60)
   # The layer check on the tree, and on a copy with one upward include added,

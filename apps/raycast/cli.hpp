@@ -35,6 +35,11 @@ Scene load_scene(const std::string& path);
 /// Parses WIDTHxHEIGHT (positive integers); throws UsageError naming --size.
 void parse_size(const std::string& text, int& width, int& height);
 
+/// Parses OpenSCAD's --camera EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z
+/// into c's eye, centre and up (Z, or Y looking straight up or down);
+/// throws UsageError naming --camera.
+void parse_camera(const std::string& text, Camera& c);
+
 /// The view flags shared by render and edges.
 struct CameraFlags {
   std::string camera;      // --camera EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z (OpenSCAD's)

@@ -1,15 +1,25 @@
 // raycast volume: render, slice and measure CT / MRI scans (issue 21).
+#include <SDL.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <raycast/volume.hpp>
 
 #include "cli.hpp"
+#include "sdl_library.hpp"
+#include "view_worker.hpp"
+
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
 
 namespace raycast::cli {
 
@@ -49,34 +59,6 @@ Mode parse_mode(const std::string& m) {
 }
 
 bool grey_mode(Mode m) { return m == Mode::kMip || m == Mode::kMinip || m == Mode::kAverage; }
-
-void parse_camera6(const std::string& text, Camera& cam) {
-  std::vector<double> v;
-  size_t pos = 0;
-  while (pos <= text.size()) {
-    const size_t comma = std::min(text.find(',', pos), text.size());
-    const std::string part = text.substr(pos, comma - pos);
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (part.empty() || used != part.size() || !std::isfinite(x))
-      throw UsageError(fmt::format(
-          "volume: --camera: expected EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z, found '{}'", text));
-    v.push_back(x);
-    pos = comma + 1;
-  }
-  if (v.size() != 6)
-    throw UsageError(fmt::format("volume: --camera: expected six numbers, found {}", v.size()));
-  cam.eye = {v[0], v[1], v[2]};
-  cam.center = {v[3], v[4], v[5]};
-  const Vec3 f = cam.center - cam.eye;
-  if (!(dot(f, f) > 0)) throw UsageError("volume: --camera: the eye and the centre must differ");
-  cam.up = length(cross(f, Vec3{0, 0, 1})) > 1e-9 * length(f) ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
-}
 
 // "k=40" (a voxel index along i, j or k) or "z=12.5mm" (a world plane).
 void parse_slice(const std::string& s, int& axis, bool& world, double& where) {
@@ -122,6 +104,216 @@ struct Warnings {
   }
 };
 
+// SDL and the X libraries keep allocations to the end of the process (as in raycast terrain).
+template <typename F>
+void outside_leak_check(F&& f) {
+#if defined(__SANITIZE_ADDRESS__)
+  const __lsan::ScopedDisabler disabled;
+#endif
+  f();
+}
+
+struct SdlDeleter {
+  void operator()(SDL_Window* w) const { sdl().DestroyWindow(w); }
+  void operator()(SDL_Renderer* r) const { sdl().DestroyRenderer(r); }
+  void operator()(SDL_Texture* t) const { sdl().DestroyTexture(t); }
+};
+
+const char* mode_name(Mode m) {
+  switch (m) {
+    case Mode::kComposite: return "composite";
+    case Mode::kShaded: return "shaded";
+    case Mode::kMip: return "mip";
+    case Mode::kMinip: return "minip";
+    case Mode::kAverage: return "average";
+    case Mode::kIso: return "iso";
+  }
+  return "?";
+}
+
+// The --play window. The mouse dragged (or the arrow keys) orbits the
+// camera about the volume's centre, the wheel (or +/-) zooms; M cycles the
+// modes, 1/2/3 (or T) switch the transfer-function presets ct-bone, ct-soft,
+// mr; [ and ] narrow and widen the window, , and . lower and raise the level
+// (grey modes); I and K raise and lower the iso-value; R returns home, Esc
+// quits. Progressive refinement: while the view moves it is drawn at a
+// quarter of the size (with twice the step), once it stops at half, then at
+// full size. With frames > 0: that many full-size frames of an orbit of one
+// degree a frame, without waiting for input, and the frame rate printed.
+void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::string& name, int frames, bool json) {
+  struct Session {
+    Session() {
+      sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
+      if (sdl().Init(SDL_INIT_VIDEO) != 0)
+        throw Error(fmt::format("volume: cannot open a window: {} (is DISPLAY set?)", sdl().GetError()));
+    }
+    ~Session() { sdl().Quit(); }
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+  } session;
+  const int width = ro.width, height = ro.height;
+  std::unique_ptr<SDL_Window, SdlDeleter> window(sdl().CreateWindow(
+      "raycast volume", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, width, height, SDL_WINDOW_SHOWN));
+  if (!window) throw Error(fmt::format("volume: cannot open a window: {}", sdl().GetError()));
+  std::unique_ptr<SDL_Renderer, SdlDeleter> renderer(sdl().CreateRenderer(window.get(), -1, 0));
+  if (!renderer) renderer.reset(sdl().CreateRenderer(window.get(), -1, SDL_RENDERER_SOFTWARE));
+  if (!renderer) throw Error(fmt::format("volume: cannot draw in the window: {}", sdl().GetError()));
+  // One texture per refinement level: 1/4, 1/2 and the full size.
+  constexpr int kLevels = 3;
+  std::array<std::unique_ptr<SDL_Texture, SdlDeleter>, kLevels> textures;
+  std::array<int, kLevels> tw{}, th{};
+  for (int l = 0; l < kLevels; ++l) {
+    const int div = 1 << (kLevels - 1 - l);
+    tw[static_cast<size_t>(l)] = std::max(1, width / div);
+    th[static_cast<size_t>(l)] = std::max(1, height / div);
+    textures[static_cast<size_t>(l)].reset(sdl().CreateTexture(renderer.get(), SDL_PIXELFORMAT_RGBA32,
+                                                               SDL_TEXTUREACCESS_STREAMING,
+                                                               tw[static_cast<size_t>(l)], th[static_cast<size_t>(l)]));
+    if (!textures[static_cast<size_t>(l)])
+      throw Error(fmt::format("volume: cannot make a texture: {}", sdl().GetError()));
+  }
+  const Renderer caster(vol);
+  const std::vector<std::string> presets = transfer_presets();
+  size_t preset = 0;
+  for (size_t p = 0; p < presets.size(); ++p)
+    if (presets[p] == ro.tf.name) preset = p;
+  const Mode modes[] = {Mode::kComposite, Mode::kShaded, Mode::kMip, Mode::kMinip, Mode::kAverage, Mode::kIso};
+  const auto [vmin, vmax] = vol.range();
+  if (!(ro.window > 0)) {
+    ro.window = std::max(1e-30, static_cast<double>(vmax) - vmin);
+    ro.level = 0.5 * (static_cast<double>(vmax) + vmin);
+  }
+  if (ro.tf.points.empty()) ro.tf = load_transfer_function(presets[preset]);
+  const double base_step = ro.step > 0 ? ro.step : std::min({vol.spacing(0), vol.spacing(1), vol.spacing(2)});
+  Orbit orbit = Orbit::from_camera(home);
+  const Orbit home_orbit = orbit;
+  bool quit = false, dragging = false;
+  int level = kLevels - 1;  // the level drawn last; kLevels - 1: the still is complete
+  bool changed = true;
+  std::vector<uint8_t> rgba;
+  using Clock = std::chrono::steady_clock;
+  auto title_time = Clock::now();
+  int title_frames = 0;
+  double last_ms = 0;
+  const auto start = Clock::now();
+  uint64_t samples = 0;
+  for (int n = 0; !quit && !g_interrupted && (frames == 0 || n < frames); ++n) {
+    SDL_Event e;
+    bool moved = false;
+    // Waiting for input only when the still is complete.
+    const bool idle = frames == 0 && !changed && level == kLevels - 1;
+    if (idle ? sdl().WaitEventTimeout(&e, 100) != 0 : sdl().PollEvent(&e) != 0) {
+      do {
+        switch (e.type) {
+          case SDL_QUIT:
+            quit = true;
+            break;
+          case SDL_KEYDOWN: {
+            const SDL_Keycode k = e.key.keysym.sym;
+            moved = true;
+            if (k == SDLK_ESCAPE || k == SDLK_q) quit = true;
+            if (k == SDLK_LEFT) orbit.rotate(-20, 0);
+            if (k == SDLK_RIGHT) orbit.rotate(20, 0);
+            if (k == SDLK_UP) orbit.rotate(0, 20);
+            if (k == SDLK_DOWN) orbit.rotate(0, -20);
+            if (k == SDLK_PLUS || k == SDLK_EQUALS || k == SDLK_KP_PLUS) orbit.zoom(1 / 1.15);
+            if (k == SDLK_MINUS || k == SDLK_KP_MINUS) orbit.zoom(1.15);
+            if (k == SDLK_r) orbit = home_orbit;
+            if (k == SDLK_m) {
+              size_t at = 0;
+              while (modes[at] != ro.mode) ++at;
+              ro.mode = modes[(at + 1) % std::size(modes)];
+            }
+            const bool numbered = k >= SDLK_1 && k < SDLK_1 + static_cast<int>(presets.size());
+            if (numbered) preset = static_cast<size_t>(k - SDLK_1);
+            if (k == SDLK_t) preset = (preset + 1) % presets.size();
+            if (numbered || k == SDLK_t) ro.tf = load_transfer_function(presets[preset]);
+            if (k == SDLK_LEFTBRACKET) ro.window /= 1.25;
+            if (k == SDLK_RIGHTBRACKET) ro.window *= 1.25;
+            if (k == SDLK_COMMA) ro.level -= 0.05 * ro.window;
+            if (k == SDLK_PERIOD) ro.level += 0.05 * ro.window;
+            if (k == SDLK_i) ro.iso += 0.02 * (static_cast<double>(vmax) - vmin);
+            if (k == SDLK_k) ro.iso -= 0.02 * (static_cast<double>(vmax) - vmin);
+            break;
+          }
+          case SDL_MOUSEBUTTONDOWN:
+            dragging = true;
+            break;
+          case SDL_MOUSEBUTTONUP:
+            dragging = false;
+            break;
+          case SDL_MOUSEMOTION:
+            if (dragging) {
+              orbit.rotate(e.motion.xrel, e.motion.yrel);
+              moved = true;
+            }
+            break;
+          case SDL_MOUSEWHEEL:
+            orbit.zoom(std::pow(1.1, -e.wheel.y));
+            moved = true;
+            break;
+          default:
+            break;
+        }
+      } while (sdl().PollEvent(&e) != 0);
+    }
+    if (quit) break;
+    if (frames > 0) {
+      // The benchmark: the full size every frame, one degree further round.
+      orbit = home_orbit;
+      orbit.yaw = home_orbit.yaw + n * std::numbers::pi / 180;
+      level = kLevels - 1;
+    } else if (moved || changed) {
+      level = 0;
+    } else if (level < kLevels - 1) {
+      ++level;
+    } else {
+      continue;  // the still is complete: wait for input
+    }
+    changed = false;
+    const size_t L = static_cast<size_t>(level);
+    RenderOptions r = ro;
+    r.width = tw[L];
+    r.height = th[L];
+    r.camera = orbit.camera();
+    if (level < kLevels - 1) r.step = base_step * (level == 0 ? 2 : 1);
+    const auto t0 = Clock::now();
+    const RenderResult res = caster.render(r);
+    last_ms = 1e3 * std::chrono::duration<double>(Clock::now() - t0).count();
+    samples += res.samples;
+    to_rgba8(res, grey_mode(r.mode), rgba);
+    sdl().UpdateTexture(textures[L].get(), nullptr, rgba.data(), tw[L] * 4);
+    sdl().RenderClear(renderer.get());
+    sdl().RenderCopy(renderer.get(), textures[L].get(), nullptr, nullptr);
+    sdl().RenderPresent(renderer.get());
+    ++title_frames;
+    const double since = std::chrono::duration<double>(Clock::now() - title_time).count();
+    if (since >= 0.5 || level == kLevels - 1) {
+      const std::string title = fmt::format(
+          "raycast volume: {} — {} {} — {:.0f} ms a frame at {}x{}{} — window {:.4g} level {:.4g}{}", name,
+          mode_name(r.mode), r.mode == Mode::kComposite || r.mode == Mode::kShaded ? presets[preset] : "", last_ms,
+          r.width, r.height, level == kLevels - 1 ? "" : " (refining)", ro.window, ro.level,
+          r.mode == Mode::kIso ? fmt::format(" iso {:.4g}", ro.iso) : "");
+      sdl().SetWindowTitle(window.get(), title.c_str());
+      title_time = Clock::now();
+      title_frames = 0;
+    }
+  }
+  if (g_interrupted) throw Error("interrupted");
+  if (frames > 0) {
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    const nlohmann::ordered_json j{{"frames", frames},       {"seconds", seconds},
+                                   {"fps", frames / seconds}, {"ms_per_frame", 1e3 * seconds / frames},
+                                   {"width", width},          {"height", height},
+                                   {"mode", mode_name(ro.mode)}, {"samples", samples},
+                                   {"window", true}};
+    if (json)
+      fmt::print("{}\n", j.dump(2));
+    else
+      fmt::print("{} frames in {:.3f} s: {:.1f} frames/s in the window\n", frames, seconds, frames / seconds);
+  }
+}
+
 void run_volume(const VolumeCliOptions& opt) {
   // Usage first, before any file is read.
   const Mode mode = parse_mode(opt.mode);
@@ -133,8 +325,12 @@ void run_volume(const VolumeCliOptions& opt) {
   }
   if (opt.threads < 0) throw UsageError("volume: --threads: expected a positive count");
   if (opt.frames < 0) throw UsageError("volume: --frames: expected a positive count");
-  if (opt.frames > 0 && !opt.json)
-    throw UsageError("volume: --frames N is the benchmark mode: give --json too");
+  if (opt.frames > 0 && !opt.json && !opt.play)
+    throw UsageError("volume: --frames N is the benchmark mode: give --json (or --play to see it in the window)");
+  if (opt.play && (!opt.output.empty() || !opt.values.empty() || !opt.depth.empty() || !opt.slice.empty() ||
+                   opt.measure || !opt.view.empty()))
+    throw UsageError("volume: --play draws in a window: -o, --values, --depth, --slice, --view and --measure are "
+                     "for still pictures");
   if (opt.step < 0 || !std::isfinite(opt.step))
     throw UsageError("volume: --step: expected a positive length in mm");
   if (opt.window && !(*opt.window > 0)) throw UsageError("volume: --window: expected a positive width");
@@ -163,12 +359,17 @@ void run_volume(const VolumeCliOptions& opt) {
   double slice_at = 0;
   if (!opt.slice.empty()) parse_slice(opt.slice, slice_axis, slice_world, slice_at);
   Camera cam_flag;
-  if (!opt.camera.empty()) parse_camera6(opt.camera, cam_flag);
+  if (!opt.camera.empty()) {
+    try {
+      parse_camera(opt.camera, cam_flag);
+    } catch (const UsageError& e) {
+      throw UsageError(fmt::format("volume: {}", e.what()));
+    }
+  }
   const bool have_input = !opt.input.empty();
   if (have_input == (opt.phantom > 0)) throw UsageError("volume: give a scan file or --phantom N (not both)");
   if (opt.phantom != 0 && (opt.phantom < 2 || opt.phantom > 1024))
     throw UsageError("volume: --phantom: expected a size from 2 to 1024");
-  if (opt.play) throw UsageError("volume: --play is not built yet (use --frames N --json to benchmark)");
 
   Warnings warnings{opt.strict, opt.quiet || opt.json, {}};
   ReadOptions ro;
@@ -201,6 +402,7 @@ void run_volume(const VolumeCliOptions& opt) {
   } else {
     vol = read_volume(opt.input, ro);
   }
+  for (const std::string& w : vol.warnings) warnings.warn(w);
   if (vol.volumes > 1 && opt.volume_index == 0)
     warnings.warn(fmt::format("{}: {} volumes in the file; rendering the first (--volume K for another)",
                               vol.source, vol.volumes));
@@ -301,6 +503,12 @@ void run_volume(const VolumeCliOptions& opt) {
   if (opt.step > 0 && opt.step > 2 * std::max({vol.spacing(0), vol.spacing(1), vol.spacing(2)}))
     warnings.warn(
         fmt::format("--step {} mm is more than twice the voxel size: details will be missed", opt.step));
+  if (opt.play) {
+    const std::string name = have_input ? opt.input : fmt::format("phantom {}", opt.phantom);
+    if (ro2.tf.points.empty()) ro2.tf = load_transfer_function(opt.tf);
+    outside_leak_check([&] { play(vol, ro2, ro2.camera, name, opt.frames, opt.json); });
+    return;
+  }
   const Renderer renderer(vol);
   if (opt.frames > 0) {
     // The benchmark: N pictures, orbiting one degree per frame.
@@ -363,7 +571,8 @@ void add_volume_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("volume", "Render, slice and measure CT / MRI scans (volume ray casting)");
   cmd->add_option("input", opt->input,
-                  "A scan: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd (or raw with --raw-size)");
+                  "A scan: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, a folder holding one DICOM series (or raw with "
+                  "--raw-size)");
   cmd->add_option("--phantom", opt->phantom,
                   "Use the 3-D Shepp-Logan phantom of N^3 voxels instead of a file");
   cmd->add_option("--raw-size", opt->raw_size, "Raw voxels: NXxNYxNZ");
@@ -403,7 +612,9 @@ void add_volume_command(CLI::App& app) {
   cmd->add_option("--density", opt->density, "With --measure: density in g/cm^3 for a mass");
   cmd->add_option("--tolerance", opt->tolerance,
                   "With --measure: relative tolerance of the quadrature (default 1e-3)");
-  cmd->add_flag("--play", opt->play, "Open a window (not built yet)");
+  cmd->add_flag("--play", opt->play,
+                "Open a window: drag or arrows orbit, wheel or +/- zoom, M mode, 1/2/3 or T presets, [ ] window, "
+                ", . level, I/K iso, R home, Esc quit");
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->add_flag("--verbose", opt->verbose, "Say more");
   cmd->add_flag("--quiet", opt->quiet, "Say less");

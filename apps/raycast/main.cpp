@@ -117,8 +117,6 @@ void parse_size(const std::string& text, int& w, int& h) {
     throw UsageError(fmt::format("--size: expected WIDTHxHEIGHT, found '{}'", text));
 }
 
-namespace {
-
 // OpenSCAD's --camera=EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z.
 void parse_camera(const std::string& text, Camera& c) {
   std::vector<double> v;
@@ -153,8 +151,6 @@ void parse_camera(const std::string& text, Camera& c) {
   c.up = length(cross(c.center - c.eye, Vec3{0, 0, 1})) > 1e-9 * length(c.center - c.eye) ? Vec3{0, 0, 1}
                                                                                           : Vec3{0, 1, 0};
 }
-
-}  // namespace
 
 void check_camera_flags(const CameraFlags& flags) {
   if (flags.projection != "" && flags.projection != "perspective" && flags.projection != "ortho")

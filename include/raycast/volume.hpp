@@ -31,6 +31,7 @@ struct Volume {
   std::string source;      // the file (or "phantom")
   std::string voxel_type;  // "uint8", "int16", "float32", ... as stored in the file
   int volumes = 1;         // the number of volumes (time points) in the file
+  std::vector<std::string> warnings;  // what the reader noticed but did not refuse
 
   float at(int i, int j, int k) const {
     return data[(static_cast<size_t>(k) * static_cast<size_t>(ny) + static_cast<size_t>(j)) *
@@ -70,6 +71,14 @@ Volume read_nifti(const std::string& path, const ReadOptions& options = {});
 Volume read_nrrd(const std::string& path, const ReadOptions& options = {});
 Volume read_metaimage(const std::string& path, const ReadOptions& options = {});
 Volume read_raw(const std::string& path, const RawLayout& layout, const ReadOptions& options = {});
+/// A DICOM series: the image files of one folder (through GDCM), sorted by
+/// Image Position (Patient) along the slice normal, the spacing from the
+/// positions, Rescale Slope / Intercept applied per slice, LPS → RAS. A
+/// folder of several series, with a missing slice, uneven spacing, repeated
+/// positions or slices that differ in size, orientation or pixel type is
+/// refused naming the files; files that are not DICOM images are left out
+/// with a warning (Volume::warnings).
+Volume read_dicom(const std::string& folder, const ReadOptions& options = {});
 
 /// Writes a NIfTI-1 file (.nii, or gzip-compressed .nii.gz) with the volume's
 /// affine as its sform and qform (when the affine is a rotation times a
@@ -173,6 +182,10 @@ void write_rgb(const std::string& path, int width, int height, const std::vector
 void write_grey(const std::string& path, int width, int height, const std::vector<float>& values,
                 double window, double level);
 void write_values_pfm(const std::string& path, int width, int height, const std::vector<float>& values);
+/// A picture as 8-bit RGBA (a window's texture): linear RGB sRGB-encoded,
+/// or with `grey` the codes of write_grey (r.rgb holds the grey modes'
+/// windowed values).
+void to_rgba8(const RenderResult& r, bool grey, std::vector<uint8_t>& rgba);
 
 /// A camera that frames the volume: looking at its centre from heading and
 /// pitch (degrees; the conventions sheet's), the whole box in view.

@@ -28,4 +28,16 @@ void write_values_pfm(const std::string& path, int width, int height, const std:
   write_pfm(path, width, height, 1, values.data());
 }
 
+void to_rgba8(const RenderResult& r, bool grey, std::vector<uint8_t>& rgba) {
+  const size_t n = static_cast<size_t>(r.width) * static_cast<size_t>(r.height);
+  rgba.resize(4 * n);
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t c = 0; c < 3; ++c) {
+      const float v = r.rgb[3 * i + c];
+      rgba[4 * i + c] = grey ? static_cast<uint8_t>(std::lround(255 * std::clamp(v, 0.0f, 1.0f))) : linear_to_srgb8(v);
+    }
+    rgba[4 * i + 3] = 255;
+  }
+}
+
 }  // namespace raycast::volume

@@ -189,6 +189,10 @@ void read_payload(const std::string& file, uint64_t offset, VoxelType type, bool
   const bool swap = big_endian != (std::endian::native == std::endian::big);
   convert_voxels(bytes, type, swap, slope, inter, vol.data);
   vol.voxel_type = voxel_type_name(type);
+  check_finite(file, vol);
+}
+
+void check_finite(const std::string& file, const Volume& vol) {
   for (float v : vol.data)
     if (!std::isfinite(v)) fail(file, "the voxels hold a NaN or an infinity");
 }
@@ -488,6 +492,54 @@ const HeaderLine* find(const std::vector<HeaderLine>& lines, const std::string& 
   return nullptr;
 }
 
+// The checks NRRD's and MetaImage's readers share.
+
+// The first of `keys` the header has, or nullptr.
+const HeaderLine* find_any(const std::vector<HeaderLine>& lines, std::initializer_list<const char*> keys) {
+  for (const char* k : keys)
+    if (const HeaderLine* l = find(lines, k)) return l;
+  return nullptr;
+}
+
+// A field the header must have: `format` names the header in the message, `shown` the field.
+const HeaderLine& need(const std::string& file, const std::vector<HeaderLine>& lines, const char* format,
+                       const std::string& key, const std::string& shown) {
+  const HeaderLine* l = find(lines, key);
+  if (l == nullptr) fail(file, fmt::format("the {} header has no '{}' field", format, shown));
+  return *l;
+}
+
+// At least (or, exact, exactly) `count` numbers in a field's value.
+std::vector<double> numbers_n(const std::string& file, const HeaderLine& l, const std::string& shown, size_t count,
+                              bool exact, const char* what = nullptr) {
+  std::vector<double> v = numbers(file, l.line, shown, l.value);
+  if (exact ? v.size() != count : v.size() < count)
+    fail(file, what != nullptr ? fmt::format("{}: expected {}", shown, what)
+                               : fmt::format("{}: expected {} numbers", shown, count),
+         l.line);
+  return v;
+}
+
+// A detached data file named by the header, relative to the header's folder.
+std::string detached_path(const std::string& file, const HeaderLine& l, const std::string& shown) {
+  const std::string value = l.value;
+  if (value.empty()) fail(file, fmt::format("{}: expected a file name", shown), l.line);
+  if (lower(value).rfind("list", 0) == 0 || value.find('%') != std::string::npos)
+    fail(file, fmt::format("{}: lists and patterns of files are not supported", shown), l.line);
+  return value[0] == '/' ? value : directory_of(file) + value;
+}
+
+// A header size of -1: the voxels are the last bytes of the data file.
+uint64_t offset_from_end(const std::string& data_file, const Volume& vol, VoxelType type) {
+  std::ifstream in(data_file, std::ios::binary | std::ios::ate);
+  if (!in) fail(data_file, fmt::format("cannot open file: {}", std::strerror(errno)));
+  const uint64_t bytes =
+      vol.voxel_count() * static_cast<uint64_t>(voxel_bytes(type)) * static_cast<uint64_t>(vol.volumes);
+  const uint64_t size = static_cast<uint64_t>(in.tellg());
+  if (size < bytes) fail(data_file, fmt::format("truncated file: {} bytes, expected at least {}", size, bytes));
+  return size - bytes;
+}
+
 // Decompresses a whole zlib (MetaImage) stream of known output size.
 void read_compressed(const std::string& file, uint64_t offset, uint64_t compressed_size, VoxelType type,
                      bool big_endian, const ReadOptions& options, Volume& vol, int line) {
@@ -520,6 +572,7 @@ void read_compressed(const std::string& file, uint64_t offset, uint64_t compress
   vol.data.assign(vol.voxel_count(), 0.0f);
   convert_voxels(bytes, type, big_endian != (std::endian::native == std::endian::big), 1, 0, vol.data);
   vol.voxel_type = voxel_type_name(type);
+  check_finite(file, vol);
 }
 
 }  // namespace
@@ -533,11 +586,7 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
   if (magic.size() != 8 || magic.compare(0, 7, "NRRD000") != 0 || magic[7] < '1' || magic[7] > '5')
     fail(file, fmt::format("not a NRRD file: the first line is '{}' (expected NRRD0001 to NRRD0005)",
                            magic.substr(0, 40)), 1);
-  auto need = [&](const std::string& key) -> const HeaderLine& {
-    const HeaderLine* l = find(lines, key);
-    if (l == nullptr) fail(file, fmt::format("the NRRD header has no '{}' field", key));
-    return *l;
-  };
+  auto need = [&](const std::string& key) -> const HeaderLine& { return volume::need(file, lines, "NRRD", key, key); };
   const HeaderLine& tl = need("type");
   static const std::map<std::string, VoxelType> types{
       {"signed char", VoxelType::kI8}, {"int8", VoxelType::kI8}, {"int8_t", VoxelType::kI8},
@@ -625,8 +674,8 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
     for (int axis = 0; axis < 3; ++axis) {
       const std::string& t = dir_tokens[static_cast<size_t>(axis)];
       if (t == "none") fail(file, fmt::format("space directions: spatial axis {} is 'none'", axis), dirs->line);
-      const std::vector<double> v = numbers(file, dirs->line, "space directions", t);
-      if (v.size() != 3) fail(file, "space directions: expected vectors of 3 numbers", dirs->line);
+      const std::vector<double> v =
+          numbers_n(file, HeaderLine{dirs->key, t, dirs->line}, "space directions", 3, true, "vectors of 3 numbers");
       for (int r = 0; r < 3; ++r) a[r][axis] = v[static_cast<size_t>(r)];
     }
   } else if (const HeaderLine* sp = find(lines, "spacings")) {
@@ -641,8 +690,7 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
     a = {{{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}}};
   }
   if (const HeaderLine* o = find(lines, "space origin")) {
-    const std::vector<double> v = numbers(file, o->line, "space origin", o->value);
-    if (v.size() != 3) fail(file, "space origin: expected (x,y,z)", o->line);
+    const std::vector<double> v = numbers_n(file, *o, "space origin", 3, true, "(x,y,z)");
     for (int r = 0; r < 3; ++r) a[r][3] = v[static_cast<size_t>(r)];
   }
   if (lps)
@@ -652,12 +700,8 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
   // The data: attached after the blank line, or in "data file".
   std::string data_file = file;
   uint64_t data_offset = offset;
-  const HeaderLine* df = find(lines, "data file");
-  if (df == nullptr) df = find(lines, "datafile");
-  if (df != nullptr) {
-    if (df->value.rfind("LIST", 0) == 0 || df->value.find('%') != std::string::npos)
-      fail(file, "data file: lists and patterns of files are not supported", df->line);
-    data_file = df->value[0] == '/' ? df->value : directory_of(file) + df->value;
+  if (const HeaderLine* df = find_any(lines, {"data file", "datafile"}); df != nullptr) {
+    data_file = detached_path(file, *df, "data file");
     data_offset = 0;
   } else if (ends_with(file, ".nhdr")) {
     fail(file, "a detached header (.nhdr) needs a 'data file' field");
@@ -680,13 +724,7 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
   if (const HeaderLine* bs = find(lines, "byte skip")) {
     if (bs->value == "-1") {
       if (e != "raw") fail(file, "byte skip -1 needs raw encoding", bs->line);
-      std::ifstream in(data_file, std::ios::binary | std::ios::ate);
-      if (!in) fail(data_file, fmt::format("cannot open file: {}", std::strerror(errno)));
-      const uint64_t bytes = vol.voxel_count() * static_cast<uint64_t>(voxel_bytes(type)) *
-                             static_cast<uint64_t>(vol.volumes);
-      const uint64_t size = static_cast<uint64_t>(in.tellg());
-      if (size < bytes) fail(data_file, fmt::format("truncated file: {} bytes, expected at least {}", size, bytes));
-      data_offset = size - bytes;
+      data_offset = offset_from_end(data_file, vol, type);
     } else {
       const std::vector<double> v = numbers(file, bs->line, "byte skip", bs->value);
       if (v.size() != 1 || v[0] < 0 || v[0] != std::floor(v[0]) || v[0] > 1e15)
@@ -705,8 +743,6 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
       read_compressed(data_file, data_offset, 0, type, big, o, vol, enc.line);
     }
   }
-  for (float v : vol.data)
-    if (!std::isfinite(v)) fail(file, "the voxels hold a NaN or an infinity");
   return vol;
 }
 
@@ -717,9 +753,7 @@ Volume read_metaimage(const std::string& file, const ReadOptions& options) {
   std::string first;
   const std::vector<HeaderLine> lines = read_header(file, '=', "elementdatafile", offset, first);
   auto need = [&](const std::string& key, const char* shown) -> const HeaderLine& {
-    const HeaderLine* l = find(lines, key);
-    if (l == nullptr) fail(file, fmt::format("the MetaImage header has no '{}' field", shown));
-    return *l;
+    return volume::need(file, lines, "MetaImage", key, shown);
   };
   const HeaderLine& data = need("elementdatafile", "ElementDataFile");
   if (const HeaderLine* ot = find(lines, "objecttype"); ot != nullptr && lower(ot->value) != "image")
@@ -750,30 +784,19 @@ Volume read_metaimage(const std::string& file, const ReadOptions& options) {
   vol.volumes = ndims == 4 ? static_cast<int>(sizes[3]) : 1;
   vol.source = file;
   double spacing[3] = {1, 1, 1};
-  const HeaderLine* sp = find(lines, "elementspacing");
-  if (sp == nullptr) sp = find(lines, "elementsize");
-  if (sp != nullptr) {
-    const std::vector<double> v = numbers(file, sp->line, "ElementSpacing", sp->value);
-    if (v.size() < 3) fail(file, "ElementSpacing: expected 3 numbers", sp->line);
+  if (const HeaderLine* sp = find_any(lines, {"elementspacing", "elementsize"}); sp != nullptr) {
+    const std::vector<double> v = numbers_n(file, *sp, "ElementSpacing", 3, false);
     for (int i = 0; i < 3; ++i) spacing[i] = v[static_cast<size_t>(i)];
   }
   double dir[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // dir[axis] = the axis's direction (LPS)
-  const HeaderLine* tm = find(lines, "transformmatrix");
-  if (tm == nullptr) tm = find(lines, "rotation");
-  if (tm == nullptr) tm = find(lines, "orientation");
-  if (tm != nullptr) {
-    const std::vector<double> v = numbers(file, tm->line, "TransformMatrix", tm->value);
-    if (v.size() < 9) fail(file, "TransformMatrix: expected 9 numbers", tm->line);
+  if (const HeaderLine* tm = find_any(lines, {"transformmatrix", "rotation", "orientation"}); tm != nullptr) {
+    const std::vector<double> v = numbers_n(file, *tm, "TransformMatrix", 9, false);
     for (int axis = 0; axis < 3; ++axis)
       for (int r = 0; r < 3; ++r) dir[axis][r] = v[3 * static_cast<size_t>(axis) + static_cast<size_t>(r)];
   }
   double origin[3] = {0, 0, 0};
-  const HeaderLine* of = find(lines, "offset");
-  if (of == nullptr) of = find(lines, "position");
-  if (of == nullptr) of = find(lines, "origin");
-  if (of != nullptr) {
-    const std::vector<double> v = numbers(file, of->line, "Offset", of->value);
-    if (v.size() < 3) fail(file, "Offset: expected 3 numbers", of->line);
+  if (const HeaderLine* of = find_any(lines, {"offset", "position", "origin"}); of != nullptr) {
+    const std::vector<double> v = numbers_n(file, *of, "Offset", 3, false);
     for (int i = 0; i < 3; ++i) origin[i] = v[static_cast<size_t>(i)];
   }
   // LPS → RAS: x and y negated.
@@ -784,9 +807,7 @@ Volume read_metaimage(const std::string& file, const ReadOptions& options) {
   }
   check_affine(file, vol);
   bool big = false;
-  const HeaderLine* bo = find(lines, "binarydatabyteordermsb");
-  if (bo == nullptr) bo = find(lines, "elementbyteordermsb");
-  if (bo != nullptr) {
+  if (const HeaderLine* bo = find_any(lines, {"binarydatabyteordermsb", "elementbyteordermsb"}); bo != nullptr) {
     const std::string b = lower(bo->value);
     if (b != "true" && b != "false") fail(file, fmt::format("ByteOrderMSB: expected True or False, found '{}'", bo->value), bo->line);
     big = b == "true";
@@ -799,21 +820,13 @@ Volume read_metaimage(const std::string& file, const ReadOptions& options) {
   std::string data_file = file;
   uint64_t data_offset = offset;
   if (lower(data.value) != "local") {
-    if (lower(data.value).rfind("list", 0) == 0 || data.value.find('%') != std::string::npos)
-      fail(file, "ElementDataFile: lists and patterns of files are not supported", data.line);
-    data_file = data.value[0] == '/' ? data.value : directory_of(file) + data.value;
+    data_file = detached_path(file, data, "ElementDataFile");
     data_offset = 0;
   }
   if (const HeaderLine* hs = find(lines, "headersize")) {
     const std::string v = trim(hs->value);
     if (v == "-1") {
-      std::ifstream in(data_file, std::ios::binary | std::ios::ate);
-      if (!in) fail(data_file, fmt::format("cannot open file: {}", std::strerror(errno)));
-      const uint64_t bytes = vol.voxel_count() * static_cast<uint64_t>(voxel_bytes(type)) *
-                             static_cast<uint64_t>(vol.volumes);
-      const uint64_t size = static_cast<uint64_t>(in.tellg());
-      if (size < bytes) fail(data_file, fmt::format("truncated file: {} bytes, expected at least {}", size, bytes));
-      data_offset = size - bytes;
+      data_offset = offset_from_end(data_file, vol, type);
     } else if (v != "0") {
       data_offset += static_cast<uint64_t>(integers(file, hs->line, "HeaderSize", v, 1)[0]);
     }
@@ -822,8 +835,6 @@ Volume read_metaimage(const std::string& file, const ReadOptions& options) {
     read_compressed(data_file, data_offset, compressed_size, type, big, options, vol, data.line);
   else
     read_payload(data_file, data_offset, type, big, 1, 0, options, vol);
-  for (float v : vol.data)
-    if (!std::isfinite(v)) fail(file, "the voxels hold a NaN or an infinity");
   return vol;
 }
 
@@ -852,12 +863,14 @@ Volume read_raw(const std::string& file, const RawLayout& layout, const ReadOpti
 }
 
 Volume read_volume(const std::string& path, const ReadOptions& options) {
+  if (is_directory(path)) return read_dicom(path, options);
   if (ends_with(path, ".nii") || ends_with(path, ".nii.gz")) return read_nifti(path, options);
   if (ends_with(path, ".nrrd") || ends_with(path, ".nhdr")) return read_nrrd(path, options);
   if (ends_with(path, ".mha") || ends_with(path, ".mhd")) return read_metaimage(path, options);
   std::ifstream probe(path);
   if (!probe) fail(path, fmt::format("cannot open file: {}", std::strerror(errno)));
-  fail(path, "unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd (or --raw for raw voxels)");
+  fail(path, "unknown volume format: expected .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd or a folder of DICOM "
+       "files (or --raw-size for raw voxels)");
 }
 
 }  // namespace raycast::volume

@@ -15,7 +15,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -28,7 +30,8 @@ namespace raycast::volume {
 
 namespace {
 
-constexpr int kCell = 8;          // macro-cell edge, voxels
+constexpr int kCellShift = 2;     // macro-cell edge 2^kCellShift voxels (RAYCAST_VOLUME_CELL=8 for 8³ cells)
+constexpr int kBrick = 8;         // brick edge of the voxel layout, voxels
 constexpr int kTable = 4096;      // transfer-function table entries
 constexpr int kTile = 16;         // pixels per tile edge
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -56,21 +59,32 @@ struct Renderer::Impl {
   std::shared_ptr<const void> cache;
   std::vector<double> cache_key;
 
+  int shift = kCellShift, cell = 1 << kCellShift;  // the macro cells' edge: 2^shift voxels
+
   explicit Impl(const Volume& v) : vol(v) {
-    cx = std::max(1, (v.nx - 1 + kCell - 1) / kCell);
-    cy = std::max(1, (v.ny - 1 + kCell - 1) / kCell);
-    cz = std::max(1, (v.nz - 1 + kCell - 1) / kCell);
+    // For benchmarks: another cell size (2, 4, 8, 16 voxels).
+    if (const char* e = std::getenv("RAYCAST_VOLUME_CELL"); e != nullptr) {
+      const std::string c = e;
+      if (c == "2" || c == "4" || c == "8" || c == "16") {
+        cell = std::stoi(c);
+        shift = std::countr_zero(static_cast<unsigned>(cell));
+      }
+    }
+    const int edge = cell;
+    cx = std::max(1, (v.nx - 1 + edge - 1) / edge);
+    cy = std::max(1, (v.ny - 1 + edge - 1) / edge);
+    cz = std::max(1, (v.nz - 1 + edge - 1) / edge);
     const size_t cells = static_cast<size_t>(cx) * static_cast<size_t>(cy) * static_cast<size_t>(cz);
     cmin.assign(cells, std::numeric_limits<float>::infinity());
     cmax.assign(cells, -std::numeric_limits<float>::infinity());
-    // Cell c covers samples with floor(index) in [8c, 8c + 7]: voxels 8c to 8c + 8.
+    // Cell c covers samples with floor(index) in [8c, 8c + 7]: voxels 8c to 8c + 8 (for 8-voxel cells).
     tbb::parallel_for(0, cz, [&](int c3) {
       for (int c2 = 0; c2 < cy; ++c2)
         for (int c1 = 0; c1 < cx; ++c1) {
           float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-          for (int k = c3 * kCell; k <= std::min(v.nz - 1, c3 * kCell + kCell); ++k)
-            for (int j = c2 * kCell; j <= std::min(v.ny - 1, c2 * kCell + kCell); ++j)
-              for (int i = c1 * kCell; i <= std::min(v.nx - 1, c1 * kCell + kCell); ++i) {
+          for (int k = c3 * edge; k <= std::min(v.nz - 1, c3 * edge + edge); ++k)
+            for (int j = c2 * edge; j <= std::min(v.ny - 1, c2 * edge + edge); ++j)
+              for (int i = c1 * edge; i <= std::min(v.nx - 1, c1 * edge + edge); ++i) {
                 const float x = v.at(i, j, k);
                 lo = std::min(lo, x);
                 hi = std::max(hi, x);
@@ -88,10 +102,41 @@ struct Renderer::Impl {
     ox = v.nx > 1 ? 1 : 0, oy = v.ny > 1 ? sy : 0, oz = v.nz > 1 ? sz : 0;
     bool whole = static_cast<double>(hi) - lo <= 65535 && std::abs(lo) < 1e7f;
     for (size_t i = 0; whole && i < v.data.size(); ++i) whole = v.data[i] == std::floor(v.data[i]);
-    if (whole) {
-      q.resize(v.data.size());
+    // Bricks of kBrick³ voxels (padded to whole bricks), where the padding costs at most half again.
+    const uint64_t bx = (static_cast<uint64_t>(v.nx) + kBrick - 1) / kBrick,
+                   by = (static_cast<uint64_t>(v.ny) + kBrick - 1) / kBrick,
+                   bz = (static_cast<uint64_t>(v.nz) + kBrick - 1) / kBrick;
+    const uint64_t padded = bx * by * bz * kBrick * kBrick * kBrick;
+    if (whole && padded < (uint64_t{1} << 32) && padded <= v.voxel_count() * 3 / 2 + 4096) {
       q_base = lo;
-      for (size_t i = 0; i < v.data.size(); ++i) q[i] = static_cast<uint16_t>(v.data[i] - lo);
+      // Voxel (i, j, k) at bx_[i] + by_[j] + bz_[k]: the brick's start plus the place inside it.
+      auto table = [](int n, uint64_t brick_stride, uint64_t inner) {
+        std::vector<uint32_t> t(static_cast<size_t>(n) + 1);
+        for (int i = 0; i < n; ++i)
+          t[static_cast<size_t>(i)] = static_cast<uint32_t>(static_cast<uint64_t>(i / kBrick) * brick_stride +
+                                                            static_cast<uint64_t>(i % kBrick) * inner);
+        t[static_cast<size_t>(n)] = t[static_cast<size_t>(n) - 1];  // the "next" voxel of a one-voxel axis
+        return t;
+      };
+      constexpr uint64_t kB3 = uint64_t{kBrick} * kBrick * kBrick;
+      tx = table(v.nx, kB3, 1);
+      ty = table(v.ny, kB3 * bx, kBrick);
+      tz = table(v.nz, kB3 * bx * by, uint64_t{kBrick} * kBrick);
+      if (std::getenv("RAYCAST_VOLUME_LINEAR") != nullptr) {
+        // For benchmarks: the same 16-bit voxels in the file's order (i fastest).
+        const uint64_t nx = static_cast<uint64_t>(v.nx), nxy = nx * static_cast<uint64_t>(v.ny);
+        tx = table(v.nx, kBrick, 1);
+        ty = table(v.ny, nx * kBrick, nx);
+        tz = table(v.nz, nxy * kBrick, nxy);
+      }
+      q.assign(padded, 0);
+      const float base = lo;  // (a structured binding: not to be captured before C++20 in clang 14)
+      tbb::parallel_for(0, v.nz, [&](int k) {
+        for (int j = 0; j < v.ny; ++j)
+          for (int i = 0; i < v.nx; ++i)
+            q[tx[static_cast<size_t>(i)] + ty[static_cast<size_t>(j)] + tz[static_cast<size_t>(k)]] =
+                static_cast<uint16_t>(v.at(i, j, k) - base);
+      });
     }
     const Affine m = inverse_affine(v);
     for (int r = 0; r < 3; ++r)
@@ -116,7 +161,12 @@ struct Renderer::Impl {
   // The voxels as 16-bit offsets from the minimum where every value is a
   // whole number within 65535 of it (CT and most MR data): half the memory
   // of floats, so twice the voxels in the caches. The values are the same.
+  // They are stored in bricks of 8³ voxels (1 KiB, 16 cache lines), so that
+  // a ray's trilinear neighbourhoods, and those of the rays next to it in a
+  // tile, share cache lines along every axis, not only along i: the
+  // brick's start and the place inside it are separable, tx[i] + ty[j] + tz[k].
   std::vector<uint16_t> q;
+  std::vector<uint32_t> tx, ty, tz;
   float q_base = 0;
 
   // The per-sample path: sizes and strides worked out once. Samples lie in
@@ -145,8 +195,31 @@ struct Renderer::Impl {
     return c0 + fz * (c1 - c0);
   }
 
-  float sample(const Vec3& p) const {
-    if (!q.empty()) return q_base + sample_in(q.data(), p);
+  // The same from the bricks: the eight neighbours through the axis tables.
+  [[gnu::always_inline]] float sample_bricked(const Vec3& p) const {
+    const size_t i = static_cast<size_t>(std::clamp(static_cast<int>(p.x), 0, imax));
+    const size_t j = static_cast<size_t>(std::clamp(static_cast<int>(p.y), 0, jmax));
+    const size_t k = static_cast<size_t>(std::clamp(static_cast<int>(p.z), 0, kmax));
+    const float fx = static_cast<float>(p.x - static_cast<double>(i));
+    const float fy = static_cast<float>(p.y - static_cast<double>(j));
+    const float fz = static_cast<float>(p.z - static_cast<double>(k));
+    const uint32_t x0 = tx[i], x1 = tx[i + 1], y0 = ty[j], y1 = ty[j + 1], z0 = tz[k], z1 = tz[k + 1];
+    const uint16_t* d = q.data();
+    const float d000 = d[x0 + y0 + z0], d100 = d[x1 + y0 + z0];
+    const float d010 = d[x0 + y1 + z0], d110 = d[x1 + y1 + z0];
+    const float d001 = d[x0 + y0 + z1], d101 = d[x1 + y0 + z1];
+    const float d011 = d[x0 + y1 + z1], d111 = d[x1 + y1 + z1];
+    const float c00 = d000 + fx * (d100 - d000);
+    const float c10 = d010 + fx * (d110 - d010);
+    const float c01 = d001 + fx * (d101 - d001);
+    const float c11 = d011 + fx * (d111 - d011);
+    const float c0 = c00 + fy * (c10 - c00);
+    const float c1 = c01 + fy * (c11 - c01);
+    return q_base + (c0 + fz * (c1 - c0));
+  }
+
+  [[gnu::always_inline]] float sample(const Vec3& p) const {
+    if (!q.empty()) return sample_bricked(p);
     return sample_in(vol.data.data(), p);
   }
 
@@ -168,10 +241,9 @@ struct Renderer::Impl {
 
   size_t cell_of(const Vec3& p, int& c1, int& c2, int& c3) const {
     // p is inside the box of voxel centres (to rounding): truncation is floor there.
-    c1 = std::clamp(static_cast<int>(p.x) >> 3, 0, cx - 1);
-    c2 = std::clamp(static_cast<int>(p.y) >> 3, 0, cy - 1);
-    c3 = std::clamp(static_cast<int>(p.z) >> 3, 0, cz - 1);
-    static_assert(kCell == 8);
+    c1 = std::clamp(static_cast<int>(p.x) >> shift, 0, cx - 1);
+    c2 = std::clamp(static_cast<int>(p.y) >> shift, 0, cy - 1);
+    c3 = std::clamp(static_cast<int>(p.z) >> shift, 0, cz - 1);
     return (static_cast<size_t>(c3) * cy + static_cast<size_t>(c2)) * cx + static_cast<size_t>(c1);
   }
 };
@@ -388,7 +460,7 @@ struct Caster {
             full_until = kInf;
             for (int a = 0; a < 3; ++a) {
               if (inv_d[a] == kInf) continue;
-              const double face = (cc[a] + pos[a]) * double(kCell);
+              const double face = (cc[a] + pos[a]) * double(im.cell);
               full_until = std::min(full_until, (face - o[a]) * inv_d[a]);
             }
           }
@@ -398,7 +470,7 @@ struct Caster {
             double e1 = kInf;
             for (int a = 0; a < 3; ++a) {
               if (inv_d[a] == kInf) continue;
-              const double face = (pos[a] != 0 ? cc[a] + reach : cc[a] - reach + 1) * double(kCell);
+              const double face = (pos[a] != 0 ? cc[a] + reach : cc[a] - reach + 1) * double(im.cell);
               e1 = std::min(e1, (face - o[a]) * inv_d[a]);
             }
             if (!(e1 < t1)) break;  // past the span's end (and no huge value to round)
@@ -586,10 +658,10 @@ Caster build_caster(const Renderer::Impl& im, const RenderOptions& opt, double s
     c.nothing = true;
     return c;
   }
-  c.tight_lo = {double(lo[0] * kCell), double(lo[1] * kCell), double(lo[2] * kCell)};
-  c.tight_hi = {std::min(double((hi[0] + 1) * kCell), im.vol.nx - 1.0),
-                std::min(double((hi[1] + 1) * kCell), im.vol.ny - 1.0),
-                std::min(double((hi[2] + 1) * kCell), im.vol.nz - 1.0)};
+  const double edge = im.cell;
+  c.tight_lo = {lo[0] * edge, lo[1] * edge, lo[2] * edge};
+  c.tight_hi = {std::min((hi[0] + 1) * edge, im.vol.nx - 1.0), std::min((hi[1] + 1) * edge, im.vol.ny - 1.0),
+                std::min((hi[2] + 1) * edge, im.vol.nz - 1.0)};
   for (int pass = 0; pass < 2; ++pass) {
     const int sgn = pass == 0 ? 1 : -1;
     for (int kk = 0; kk < nz; ++kk)
@@ -687,6 +759,54 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
     return vol.data.data() + static_cast<size_t>(x) * strides[(axis + 1) % 3] +
            static_cast<size_t>(y) * strides[(axis + 2) % 3];
   };
+  // What a pixel whose ray meets nothing shows (as the spans.empty() path below makes it).
+  const PixelOut blank = [&] {
+    PixelOut q;
+    if (opt.mode == Mode::kComposite || opt.mode == Mode::kShaded) q.value = 0;  // no opacity
+    const double C[3] = {0, 0, 0};
+    caster.finish(q, C, 0);
+    return q;
+  }();
+  // The pixels whose rays can meet anything: the box of the cells that may
+  // show something (composite, shaded, iso with skipping), else the
+  // volume's box, projected. A ray meeting that box passes through the
+  // convex hull of its projected corners, so the rectangle around them (and
+  // two pixels more) holds every such pixel centre; tiles outside it are
+  // blank without a ray cast (the same pixels as casting would make).
+  int cull_x0 = 0, cull_y0 = 0, cull_x1 = res.width, cull_y1 = res.height;
+  if (axis < 0) {
+    const bool leap_box = opt.skip_empty && !caster.cell_dist.empty();
+    const Vec3 lo = leap_box ? caster.tight_lo : Vec3{0, 0, 0};
+    const Vec3 hi = leap_box ? caster.tight_hi : box_hi;
+    if (leap_box && caster.nothing) {
+      cull_x1 = cull_y1 = 0;
+    } else {
+      double px0 = kInf, px1 = -kInf, py0 = kInf, py1 = -kInf;
+      bool behind = false;
+      for (int c = 0; c < 8; ++c) {
+        const Vec3 ijk{(c & 1) != 0 ? hi.x : lo.x, (c & 2) != 0 ? hi.y : lo.y, (c & 4) != 0 ? hi.z : lo.z};
+        const Vec3 rel = vol.to_world(ijk) - cam.eye;
+        const double z = dot(rel, fwd);
+        double sx = 0, sy = 0;
+        if (cam.orthographic) {
+          sx = dot(rel, right) / ortho_px, sy = dot(rel, up) / ortho_px;
+        } else {
+          if (!(z > 1e-6 * length(rel))) behind = true;
+          sx = dot(rel, right) * focal / z, sy = dot(rel, up) * focal / z;
+        }
+        // Pixel (x, y) has its centre at sx = x + 0.5 − W/2, sy = H/2 − (y + 0.5).
+        px0 = std::min(px0, sx + 0.5 * res.width - 0.5), px1 = std::max(px1, sx + 0.5 * res.width - 0.5);
+        py0 = std::min(py0, 0.5 * res.height - 0.5 - sy), py1 = std::max(py1, 0.5 * res.height - 0.5 - sy);
+      }
+      if (!behind && std::isfinite(px0 + px1 + py0 + py1)) {
+        auto clampi = [](double v, int n) { return static_cast<int>(std::clamp(v, -1.0, n + 1.0)); };
+        cull_x0 = std::max(0, clampi(std::floor(px0) - 2, res.width));
+        cull_x1 = std::min(res.width, clampi(std::ceil(px1) + 3, res.width));
+        cull_y0 = std::max(0, clampi(std::floor(py0) - 2, res.height));
+        cull_y1 = std::min(res.height, clampi(std::ceil(py1) + 3, res.height));
+      }
+    }
+  }
   std::atomic<uint64_t> total_samples{0};
   std::atomic<bool> cancelled{false};
   auto run_tile = [&](int tile) {
@@ -696,6 +816,18 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
     }
     const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
     const int x1 = std::min(res.width, x0 + kTile), y1 = std::min(res.height, y0 + kTile);
+    if (x1 <= cull_x0 || x0 >= cull_x1 || y1 <= cull_y0 || y0 >= cull_y1) {
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) {
+          const size_t pix = static_cast<size_t>(y) * static_cast<size_t>(res.width) + static_cast<size_t>(x);
+          res.rgb[3 * pix] = blank.r;
+          res.rgb[3 * pix + 1] = blank.g;
+          res.rgb[3 * pix + 2] = blank.b;
+          res.values[pix] = blank.value;
+          res.depth[pix] = blank.depth;
+        }
+      return;
+    }
     const int n = (x1 - x0) * (y1 - y0);
     std::vector<Ray> rays(static_cast<size_t>(n));
     for (int y = y0; y < y1; ++y)
@@ -753,13 +885,7 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
           }
         }
         const double jitter = axis >= 0 || !opt.jitter ? 0.0 : pixel_jitter(x, y);
-        const PixelOut p = spans.empty() ? [&] {
-          PixelOut q;
-          if (opt.mode == Mode::kComposite || opt.mode == Mode::kShaded) q.value = 0;  // no opacity
-          const double C[3] = {0, 0, 0};
-          caster.finish(q, C, 0);
-          return q;
-        }()
+        const PixelOut p = spans.empty() ? blank
                                          : caster.cast(ray.dir, o, d, inv_d, spans.data(),
                                                        static_cast<int>(spans.size()), jitter, samples,
                                                        axis >= 0 ? column_start(x, y) : nullptr, stride);

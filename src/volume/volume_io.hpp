@@ -32,6 +32,11 @@ void convert_voxels(const std::vector<unsigned char>& bytes, VoxelType type, boo
 void read_payload(const std::string& file, uint64_t offset, VoxelType type, bool big_endian, double slope,
                   double inter, const ReadOptions& options, Volume& volume);
 
+/// Throws raycast::Error naming the file when a voxel is NaN or infinite.
+void check_finite(const std::string& file, const Volume& volume);
+/// True for an existing folder.
+bool is_directory(const std::string& path);
+
 using Affine = std::array<std::array<double, 4>, 3>;
 /// World → index: the inverse of the volume's affine.
 Affine inverse_affine(const Volume& volume);

@@ -29,7 +29,7 @@ set(FUZZ_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-
 file(GLOB_RECURSE RAYCAST_SOURCES CONFIGURE_DEPENDS ${RAYCAST_ROOT}/src/*.cpp)
 # The modules no target here fuzzes, with libraries of their own (GDAL for
 # terrain), are left out.
-list(FILTER RAYCAST_SOURCES EXCLUDE REGEX "/src/(terrain|volume|geom2d)/")
+list(FILTER RAYCAST_SOURCES EXCLUDE REGEX "/src/(terrain|geom2d)/")
 add_library(raycast_fuzzlib STATIC ${RAYCAST_SOURCES})
 target_include_directories(raycast_fuzzlib PUBLIC ${RAYCAST_ROOT}/include ${RAYCAST_ROOT}/src ${RAYCAST_ROOT}/tests)
 # fuzzer-no-link: coverage instrumentation for the library without a main().
@@ -39,8 +39,20 @@ target_link_libraries(raycast_fuzzlib PUBLIC fmt::fmt TBB::tbb PNG::PNG)
 find_package(ZLIB REQUIRED)
 find_library(RAYCAST_TINYXML2 tinyxml2 REQUIRED)
 target_link_libraries(raycast_fuzzlib PUBLIC ZLIB::ZLIB ${RAYCAST_TINYXML2})
+# raycast volume's readers (src/volume, fuzz_volume): zlib, nlohmann_json
+# (transfer functions), and GDCM for DICOM series (its headers for
+# dicom.cpp only; GDCM itself is not instrumented).
+find_package(nlohmann_json REQUIRED)
+find_path(RAYCAST_GDCM_INCLUDE gdcmImageReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
+foreach(lib gdcmMSFF gdcmIOD gdcmDSED gdcmDICT gdcmCommon)
+  find_library(RAYCAST_${lib} ${lib} REQUIRED)
+  target_link_libraries(raycast_fuzzlib PUBLIC ${RAYCAST_${lib}})
+endforeach()
+target_link_libraries(raycast_fuzzlib PUBLIC nlohmann_json::nlohmann_json)
+set(RAYCAST_GDCM_INCLUDES "-isystem" "${RAYCAST_GDCM_INCLUDE}")
+set_source_files_properties(${RAYCAST_ROOT}/src/volume/dicom.cpp PROPERTIES COMPILE_OPTIONS "${RAYCAST_GDCM_INCLUDES}")
 
-foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh fuzz_revolve fuzz_maze)
+foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh fuzz_revolve fuzz_maze fuzz_volume)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -13,7 +13,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 
 packages=(clang libclang-rt-dev llvm cmake make libfmt-dev libtbb-dev libpng-dev
-          zlib1g-dev libtinyxml2-dev nlohmann-json3-dev)  # raycast maze (src/maze)
+          zlib1g-dev libtinyxml2-dev nlohmann-json3-dev  # raycast maze (src/maze)
+          libgdcm-dev)                                  # raycast volume (src/volume): DICOM
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -43,9 +44,9 @@ else
 fi
 shift
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_png fuzz_csg fuzz_nff fuzz_mesh fuzz_revolve fuzz_maze)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_png fuzz_csg fuzz_nff fuzz_mesh fuzz_revolve fuzz_maze fuzz_volume)
 for t in "${targets[@]}"; do
-  case "$t" in fuzz_scene | fuzz_png | fuzz_csg | fuzz_nff | fuzz_mesh | fuzz_revolve | fuzz_maze) ;; *) echo "fuzz: unknown target '$t'" >&2 && exit 2 ;; esac
+  case "$t" in fuzz_scene | fuzz_png | fuzz_csg | fuzz_nff | fuzz_mesh | fuzz_revolve | fuzz_maze | fuzz_volume) ;; *) echo "fuzz: unknown target '$t'" >&2 && exit 2 ;; esac
 done
 
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -71,6 +72,7 @@ for t in "${targets[@]}"; do
       fuzz_mesh) runs=800000 extra=(-dict=tests/fuzz/mesh.dict -max_len=4096) ;;
       fuzz_revolve) runs=100000 extra=(-max_len=512) ;;
       fuzz_maze) runs=20000 extra=(-max_len=1024) ;;
+      fuzz_volume) runs=20000 extra=(-dict=tests/fuzz/volume.dict -max_len=2048) ;;
     esac
     inputs=(tests/fuzz/corpus/"$t"/*)
     for r in tests/fuzz/regressions/"$t"-*; do [ -e "$r" ] && inputs+=("$r"); done
@@ -113,6 +115,7 @@ for t in "${targets[@]}"; do
     fuzz_mesh) args+=(-dict=tests/fuzz/mesh.dict -max_len=4096) ;;
     fuzz_revolve) args+=(-max_len=512) ;;
     fuzz_maze) args+=(-max_len=1024) ;;
+    fuzz_volume) args+=(-dict=tests/fuzz/volume.dict -max_len=2048) ;;
   esac
   log=build-fuzz/$t.log
   before=$(ls "$crashes" | wc -l)

@@ -1,6 +1,8 @@
 // raycast volume as a user runs it: outputs, the JSON contract, usage and
 // input errors with their exit codes.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -77,7 +79,9 @@ TEST(VolumeCli, MeasureReportsConvergence) {
 TEST(VolumeCli, UsageErrorsExitTwo) {
   for (const std::string args : {"--phantom 16 --mode fancy", "--phantom 16 --view w", "--phantom 16 --size 0x4",
                                  "--phantom 16 --slice q=3", "--phantom 16 --mode iso", "--phantom 16 --frames 3",
-                                 "", "--phantom 16 --window 10", "--phantom 16 --measure"}) {
+                                 "", "--phantom 16 --window 10", "--phantom 16 --measure",
+                                 "--phantom 16 --camera 1,2,3", "--phantom 16 --camera 1,2,3,1,2,3",
+                                 "--phantom 16 --play --slice k=3"}) {
     const auto r = shell(kBinary + " volume " + args + " -o " + dir() + "/u.png 2>&1");
     EXPECT_EQ(r.status, 2) << args << ": " << r.out;
     EXPECT_NE(r.out.find("raycast: error: volume: "), std::string::npos) << args << ": " << r.out;
@@ -100,6 +104,34 @@ TEST(VolumeCli, InputErrorsExitOne) {
   r = shell(kBinary + " volume --phantom 8 --step 100 --strict -o " + dir() + "/x.png 2>&1");
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("--strict"), std::string::npos) << r.out;
+}
+
+// The shared --camera parser (apps/raycast's parse_camera) names the flag under the command.
+TEST(VolumeCli, CameraErrorsNameTheFlag) {
+  const auto r = shell(kBinary + " volume --phantom 8 --camera 1,2,x,4,5,6 -o " + dir() + "/c.png 2>&1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("raycast: error: volume: --camera: expected six numbers"), std::string::npos) << r.out;
+  const auto ok = shell(kBinary + " volume --phantom 16 --size 24x24 --camera 0,-400,0,0,0,0 -o " + dir() +
+                        "/c.png --json");
+  EXPECT_EQ(ok.status, 0) << ok.out;
+}
+
+// The window: a few frames of the orbit under Xvfb (skipped where there is
+// none), under the lock tests/view holds for its X servers.
+TEST(VolumeCli, PlayOrbitsInAWindow) {
+  if (shell("command -v xvfb-run >/dev/null && command -v Xvfb >/dev/null").status != 0)
+    GTEST_SKIP() << "no Xvfb";
+  const int lock = open((::testing::TempDir() + "raycast_xvfb.lock").c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (lock >= 0) flock(lock, LOCK_EX);
+  const auto r = shell("xvfb-run -a -s '-screen 0 640x480x24' " + kBinary +
+                       " volume --phantom 24 --play --frames 4 --json --size 64x48 --threads 2 2>&1");
+  if (lock >= 0) close(lock);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["frames"], 4);
+  EXPECT_EQ(j["window"], true);
+  EXPECT_GT(j["samples"].get<uint64_t>(), 0u);
+  EXPECT_GT(j["fps"].get<double>(), 0);
 }
 
 }  // namespace
