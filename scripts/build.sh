@@ -13,7 +13,8 @@ packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nl
           openscad
           zlib1g-dev libtinyxml2-dev  # raycast maze: Tiled maps
           libgdal-dev                 # raycast terrain: GeoTIFF and SRTM height maps
-          libopenexr-dev)             # OpenEXR outputs (depth, normals, ids, AOVs)
+          libopenexr-dev              # OpenEXR outputs (depth, normals, ids, AOVs)
+          libgdcm-dev)                # raycast volume: DICOM series
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

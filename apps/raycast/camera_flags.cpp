@@ -254,6 +254,16 @@ std::optional<std::pair<Color, Color>> colorscheme_colors(const std::string& nam
   return std::nullopt;
 }
 
+void parse_camera(const std::string& text, Camera& c) {
+  const std::string expected = "six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z";
+  const std::vector<double> v = parse_numbers(text, "--camera", expected);
+  if (v.size() != 6) throw UsageError(fmt::format("--camera: expected {}, found {} numbers", expected, v.size()));
+  c.eye = {v[0], v[1], v[2]};
+  c.center = {v[3], v[4], v[5]};
+  if (!(dot(c.center - c.eye, c.center - c.eye) > 0)) throw UsageError("--camera: the eye and the centre must differ");
+  c.up = z_up_for(c.eye, c.center);
+}
+
 Camera openscad_gimbal_camera(const Vec3& vpt, const Vec3& vpr, double vpd) {
   // The view transform is Rx(90 - RX) Ry(-RY) Rz(-RZ) after moving vpt to
   // the origin, with the eye at (0, -DIST, 0) and z up; its inverse places
@@ -286,11 +296,7 @@ Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags
       c = openscad_gimbal_camera({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, v[6]);
       c.fov = flags.fov > 0 ? flags.fov : default_fov;
     } else {
-      c.eye = {v[0], v[1], v[2]};
-      c.center = {v[3], v[4], v[5]};
-      if (!(dot(c.center - c.eye, c.center - c.eye) > 0))
-        throw UsageError("--camera: the eye and the centre must differ");
-      c.up = z_up_for(c.eye, c.center);
+      parse_camera(flags.camera, c);
     }
     chosen = c;
     openscad_view = openscad || v.size() == 7;

@@ -38,6 +38,11 @@ Scene load_scene(const std::string& path, const std::string& colorscheme = "");
 /// Parses WIDTHxHEIGHT (positive integers); throws UsageError naming --size.
 void parse_size(const std::string& text, int& width, int& height);
 
+/// Parses OpenSCAD's --camera EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z
+/// into c's eye, centre and up (Z, or Y looking straight up or down);
+/// throws UsageError naming --camera.
+void parse_camera(const std::string& text, Camera& c);
+
 /// The view flags shared by render, edges and view (camera_flags.cpp).
 struct CameraFlags {
   std::string camera;      // --camera: EYE,CENTER (6 numbers) or OpenSCAD's gimbal TRANSLATE,ROTATE,DIST (7)
