@@ -144,6 +144,24 @@ if(RAYCAST_BUILD_TESTS)
   add_test(NAME install.find_package
            COMMAND ${PROJECT_SOURCE_DIR}/tests/install/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    "${CMAKE_CXX_FLAGS}")
+  # Issue 23: each model of the OpenSCAD corpus weighed by `raycast mass
+  # --facets openscad` against openscad's own STL (reference.tsv), 0.1 %.
+  # Exit 77 is a skip (a model openscad must mesh, without openscad). The
+  # timeout is generous until faceted mass is fast (issue 23's mass part).
+  set(RAYCAST_COMPAT_TABLE ${PROJECT_SOURCE_DIR}/tests/data/openscad-compat/reference.tsv)
+  set(RAYCAST_COMPAT_ROWS "")
+  if(EXISTS ${RAYCAST_COMPAT_TABLE})
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${RAYCAST_COMPAT_TABLE})
+    file(STRINGS ${RAYCAST_COMPAT_TABLE} RAYCAST_COMPAT_ROWS)
+    list(POP_FRONT RAYCAST_COMPAT_ROWS)
+  endif()
+  foreach(row IN LISTS RAYCAST_COMPAT_ROWS)
+    string(REGEX REPLACE "\t.*" "" model "${row}")
+    add_test(NAME openscad_compat.${model}
+             COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/openscad_compat/check_model.py
+                     $<TARGET_FILE:raycast_cli> ${PROJECT_SOURCE_DIR}/tests/data/openscad-compat ${model})
+    set_tests_properties(openscad_compat.${model} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  endforeach()
 endif()
 
 if(RAYCAST_BUILD_BENCH)

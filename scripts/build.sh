@@ -10,7 +10,7 @@ packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nl
           libgtest-dev libgmock-dev libbenchmark-dev python3
           pybind11-dev python3-dev python3-numpy python3-pytest
           libsdl2-dev xvfb xauth x11-apps xdotool
-          openscad
+          openscad fonts-liberation2  # text() in tests/data/openscad-compat: font = "Liberation Sans"
           zlib1g-dev libtinyxml2-dev  # raycast maze: Tiled maps
           libgdal-dev)                # raycast terrain: GeoTIFF and SRTM height maps
 missing=()

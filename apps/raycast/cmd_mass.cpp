@@ -25,6 +25,15 @@ struct MassCliOptions {
 
 void print_mass(const MassProperties& m, bool json);
 
+MassProperties empty_mass(const MassOptions& mo) {
+  MassProperties m;
+  m.principal_axes = {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
+  m.adaptive = mo.resolution == 0;
+  m.converged = true;
+  m.tolerance = mo.tolerance;
+  return m;
+}
+
 nlohmann::json matrix_json(const Matrix3& m) {
   return {{m[0][0], m[0][1], m[0][2]}, {m[1][0], m[1][1], m[1][2]}, {m[2][0], m[2][1], m[2][2]}};
 }
@@ -52,7 +61,9 @@ void run_mass(const MassCliOptions& opt) {
   const bool bar = !opt.quiet && !opt.json && isatty(2);
   if (bar) mo.progress = [](double f) { fmt::print(stderr, "\rweighing... {:3.0f}%", f * 100); };
   const Scene scene = load_scene(opt.scene);
-  const MassProperties m = mass_properties(scene, mo);
+  // An empty model (OpenSCAD exports nothing of it; load_scene warned)
+  // weighs 0 (issue 23).
+  const MassProperties m = scene.bounds().empty ? empty_mass(mo) : mass_properties(scene, mo);
   if (bar) fmt::print(stderr, "\r{:<20}\r", "");
   print_mass(m, opt.json);
   if (m.adaptive && !m.converged) {

@@ -87,12 +87,24 @@ std::string default_output(const std::string& scene, const std::string& extensio
 std::vector<std::string> g_defines;
 Facets g_facets = Facets::kAuto;
 
+// --strict / --hardwarnings of every subcommand (OpenSCAD's leniency, issue
+// 23): a scene's warnings become errors.
+std::vector<const CLI::Option*> g_strict_flags;
+
+namespace {
+Scene with_warnings(Scene scene) {
+  for (const std::string& w : scene.warnings()) fmt::print(stderr, "raycast: warning: {}\n", w);
+  return scene;
+}
+}  // namespace
+
 Scene load_scene(const std::string& path) {
   LoadOptions options;
   options.facets = g_facets;
+  for (const CLI::Option* flag : g_strict_flags) options.strict |= flag->count() > 0;
   if (path == "-") {
     std::string text{std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>()};
-    return Scene::from_string(text, "<stdin>", options);
+    return with_warnings(Scene::from_string(text, "<stdin>", options));
   }
   if (!g_defines.empty()) {
     // The same test Scene::load_file makes: the extension, in any case.
@@ -101,7 +113,7 @@ Scene load_scene(const std::string& path) {
     if (ext != ".scad") throw UsageError("--define: only a .scad model takes definitions");
     options.defines = g_defines;
   }
-  return Scene::load_file(path, options);
+  return with_warnings(Scene::load_file(path, options));
 }
 
 void parse_size(const std::string& text, int& w, int& h) {
@@ -202,6 +214,18 @@ int main(int argc, char** argv) {
     sub->add_option("-D,--define", cli::g_defines, "NAME=VALUE for a .scad model (passed to openscad as -D)")
         ->expected(1)
         ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  // Commands with their own --strict (mass, maze, terrain, volume) apply it
+  // to the scene too; the others get one for the scene's warnings.
+  for (CLI::App* sub : app.get_subcommands({})) {
+    const CLI::Option* own = sub->get_option_no_throw("--strict");
+    if (!own) {
+      own = sub->add_flag_function(
+          "--strict,--hardwarnings", [](std::int64_t) {},
+          "Every warning is an error (what OpenSCAD skips with a warning: a 2-D object in a 3-D scene, a "
+          "transform that is not finite, a cube of size 0, ...)");
+    }
+    cli::g_strict_flags.push_back(own);
+  }
   const std::map<std::string, Facets> facets{
       {"auto", Facets::kAuto}, {"exact", Facets::kExact}, {"openscad", Facets::kOpenscad}};
   for (CLI::App* sub : app.get_subcommands({}))

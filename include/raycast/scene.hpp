@@ -122,6 +122,11 @@ inline constexpr int kMaxAutoFacets = 12;
 struct LoadOptions {
   Facets facets = Facets::kAuto;
   std::vector<std::string> defines;  // NAME=VALUE for a .scad model, passed to openscad as -D
+  /// OpenSCAD is lenient: it ignores a 2-D object in a 3-D scene, skips a
+  /// transform that is not finite or flattens space, a primitive of size 0,
+  /// and so on, with a warning. raycast does the same (Scene::warnings());
+  /// strict makes each of them an Error (--strict, --hardwarnings).
+  bool strict = false;
 };
 
 class Scene {
@@ -164,6 +169,9 @@ class Scene {
   const Color& background() const;
   /// Names of the top-level objects (regions), in order.
   const std::vector<std::string>& regions() const;
+  /// What loading skipped or ignored as OpenSCAD does, each
+  /// "FILE:LINE:COL: message" (LoadOptions::strict makes each an Error).
+  const std::vector<std::string>& warnings() const;
 
   struct Impl;
   explicit Scene(std::shared_ptr<const Impl> impl);

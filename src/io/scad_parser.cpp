@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <system_error>
 #include <utility>
@@ -604,6 +605,15 @@ class Parser {
     return args;
   }
 
+  // `inf` and `nan`, as OpenSCAD's CSG output writes an infinite or
+  // undefined number; the scene builder decides what they mean.
+  static bool is_non_finite(const Token& t) {
+    return t.kind == Tok::Ident && (t.text == "inf" || t.text == "nan");
+  }
+  static double non_finite(const Token& t) {
+    return t.text == "inf" ? std::numeric_limits<double>::infinity() : std::numeric_limits<double>::quiet_NaN();
+  }
+
   Value value(int depth) {
     const Token& t = cur();
     Value v;
@@ -630,16 +640,23 @@ class Parser {
           take();
           return v;
         }
+        if (is_non_finite(t)) {  // OpenSCAD writes them (a scale of 1/0, a rotation by 0/0)
+          v.kind = Value::Kind::Number;
+          v.number = non_finite(t);
+          take();
+          return v;
+        }
         break;
       case Tok::Punct:
         if (t.punct == '-' || t.punct == '+') {
           const char sign = t.punct;
           take();
           const Token& n = cur();
-          if (n.kind != Tok::Number)
+          if (n.kind != Tok::Number && !is_non_finite(n))
             fail(n, fmt::format("expected a number after '{}', found {}", sign, describe(n)));
           v.kind = Value::Kind::Number;
-          v.number = sign == '-' ? -n.number : n.number;
+          const double magnitude = n.kind == Tok::Number ? n.number : non_finite(n);
+          v.number = sign == '-' ? -magnitude : magnitude;
           take();
           return v;
         }

@@ -20,11 +20,18 @@ Color SceneBuilder::color_argument(const Args& args, std::string_view name, Colo
       if (v->items[i].kind != Value::Kind::Number)
         args.fail(*v, name, "a colour name, \"#rrggbb\" or [r, g, b, a]");
       c[i] = v->items[i].number;
-      if (c[i] < 0 || c[i] > 1) throw Error(v->items[i].loc, "colour components must be between 0 and 1");
+      if (!(c[i] >= 0 && c[i] <= 1)) {
+        // OpenSCAD: "color() expects numbers between 0.0 and 1.0", and goes on.
+        const double taken = std::isnan(c[i]) ? 1.0 : std::clamp(c[i], 0.0, 1.0);
+        warn(v->items[i].loc, fmt::format("{}(): colour component {:g} is outside [0, 1]: taken as {:g}",
+                                          args.node().name, c[i], taken));
+        c[i] = taken;
+      }
     }
     return {c[0], c[1], c[2], c[3]};
   }
   args.fail(*v, name, "a colour name, \"#rrggbb\" or [r, g, b, a]");
+  return fallback;  // not reached: fail() throws (cppcheck does not follow the [[noreturn]] here)
 }
 
 Color SceneBuilder::parse_color_string(const Value& v) {

@@ -39,10 +39,9 @@ SceneBuilder::Scan SceneBuilder::scan_extrusion(const scad::Node& extrusion) con
       if (lo >= 0 && hi > 0) scan.positive_leaves = true;
       if (hi <= 0 && lo < 0) scan.negative_leaves = true;
       if (lo < 0 && hi > 0) scan.crossing_leaves = true;
-    } else if (name != "import" && (is_primitive_name(name) || is_extrusion(name))) {
-      throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects (circle, square, "
-                                     "polygon, text, ...) and 2-D operations",
-                                     name, extrusion.name));
+    } else if (is_3d(name)) {
+      scan.solids.push_back(it.node);  // ignored, with a warning
+      continue;
     } else if (!(is_group(n) || name == "render" || name == "difference" || name == "intersection" ||
                  name == "color" || name == "material")) {
       // OpenSCAD meshes it all; what is below (projection() takes 3-D
@@ -56,9 +55,9 @@ SceneBuilder::Scan SceneBuilder::scan_extrusion(const scad::Node& extrusion) con
 }
 
 void SceneBuilder::extrusion(const Pending& p, const scad::Node& n, State state) {
-  if (state.ext.kind != Extrusion::Kind::kNone) {
-    const scad::Node& outer = ast_.nodes[static_cast<size_t>(state.ext.node)];
-    throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects", n.name, outer.name));
+  if (state.ext.kind != Extrusion::Kind::kNone) {  // a 3-D object in a 2-D subtree: the outer one warned
+    add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+    return;
   }
   const bool linear = n.name == "linear_extrude";
   const Args args = linear ? Args(n, {"height", "center", "convexity", "twist", "slices", "scale", "segments",
@@ -66,6 +65,12 @@ void SceneBuilder::extrusion(const Pending& p, const scad::Node& n, State state)
                            : Args(n, {"angle", "convexity", "file", "layer", "origin"});
   args.number("convexity", 1);
   const Scan scan = scan_extrusion(n);
+  for (auto it = scan.solids.rbegin(); it != scan.solids.rend(); ++it) {
+    const scad::Node& solid = ast_.nodes[static_cast<size_t>(*it)];
+    warn(solid.loc, fmt::format("{}() is a 3-D object under {}(), which takes 2-D objects: ignored, as "
+                                "OpenSCAD ignores it",
+                                solid.name, n.name));
+  }
   // What cannot be exact, OpenSCAD meshes: a twist, a DXF file, text,
   // offset, 2-D hulls and the like.
   std::string why = scan.not_exact.empty() ? "" : scan.not_exact + "()";

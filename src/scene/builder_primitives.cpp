@@ -57,7 +57,10 @@ std::optional<Primitive> SceneBuilder::openscad_mesh(int ast_node) {
     }
     it = openscad_meshes_.emplace(std::move(text), mesh).first;
   }
-  if (!it->second) return std::nullopt;
+  if (!it->second) {
+    warn(n.loc, fmt::format("{}(): OpenSCAD's mesh of it is empty: it weighs 0", n.name));
+    return std::nullopt;
+  }
   Primitive prim;
   prim.type = PrimitiveType::kMesh;
   prim.mesh = *it->second;
@@ -66,10 +69,61 @@ std::optional<Primitive> SceneBuilder::openscad_mesh(int ast_node) {
   return prim;
 }
 
+std::optional<std::pair<std::string, FileLoc>> SceneBuilder::degenerate(const scad::Node& n) {
+  const std::string_view name = n.name;
+  if (name != "cube" && name != "sphere" && name != "cylinder") return std::nullopt;
+  // The numbers of one argument (a number or a vector of them); the node's
+  // own make() reports anything else.
+  auto numbers = [&](std::string_view arg) {
+    std::vector<const Value*> xs;
+    if (const scad::Argument* a = n.find_arg(arg)) {
+      if (a->value.is_number()) xs.push_back(&a->value);
+      if (a->value.is_vector())
+        for (const Value& item : a->value.items)
+          if (item.is_number()) xs.push_back(&item);
+    }
+    return xs;
+  };
+  std::optional<std::pair<std::string, FileLoc>> why;
+  auto check = [&](std::string_view arg, bool zero_ok) {
+    for (const Value* x : numbers(arg)) {
+      if (why) return;
+      if (!std::isfinite(x->number))
+        why = {fmt::format("'{}' is not finite ({:g})", arg, x->number), x->loc};
+      else if (x->number < 0 || (x->number == 0 && !zero_ok))
+        why = {fmt::format("'{}' is {:g}", arg, x->number), x->loc};
+    }
+  };
+  if (name == "cube") {
+    check("size", false);
+  } else if (name == "sphere") {
+    check(n.find_arg("d") ? "d" : "r", false);
+  } else {
+    check("h", false);
+    for (const char* r : {"r", "r1", "r2", "d", "d1", "d2"}) check(r, true);
+    // Both ends of radius 0 (r = 0, or r1 = r2 = 0) are nothing.
+    auto radius = [&](const char* r, const char* d) {
+      const auto rs = numbers(r), ds = numbers(d), common = numbers("d"), plain = numbers("r");
+      return !ds.empty()       ? ds[0]->number / 2
+             : !rs.empty()     ? rs[0]->number
+             : !common.empty() ? common[0]->number / 2
+             : !plain.empty()  ? plain[0]->number
+                               : 1.0;
+    };
+    if (!why && radius("r1", "d1") == 0 && radius("r2", "d2") == 0) why = {"both radii are 0", n.loc};
+  }
+  if (why) why->first = fmt::format("{}(): {}: nothing is drawn, as in OpenSCAD", name, why->first);
+  return why;
+}
+
 std::optional<Primitive> SceneBuilder::primitive(const scad::Node& n) {
   local_offset_ = Mat4::identity();
   last_facets_.clear();
   const std::string_view name = n.name;
+  if (const auto why = degenerate(n)) {
+    warn(why->second, why->first);
+    return std::nullopt;
+  }
   std::optional<MadePrimitive> made;
   for_each_kind([&](auto kind) {
     using Kind = decltype(kind);
@@ -111,6 +165,10 @@ std::optional<Primitive> SceneBuilder::polyhedron(const Args& args) {
   const Value* pts = args.get("points");
   if (!pts) throw Error(args.node().loc, "polyhedron(): 'points' is required");
   if (pts->kind != Value::Kind::Vector) args.fail(*pts, "points", "a vector of points");
+  if (pts->items.empty()) {
+    warn(args.node().loc, "polyhedron(): it has no points: nothing is drawn, as in OpenSCAD");
+    return std::nullopt;
+  }
   std::vector<Vec3> vertices;
   vertices.reserve(pts->items.size());
   for (const Value& p : pts->items) vertices.push_back(Args::vec3_of(args, p, "points", false));
@@ -127,15 +185,68 @@ std::optional<Primitive> SceneBuilder::polyhedron(const Args& args) {
     for (const Value& i : face.items) idx.push_back(point_index(i, vertices.size(), "polyhedron(): face", f));
     if (idx.size() < 3)
       throw Error(face.loc, fmt::format("polyhedron(): face {} has fewer than 3 points", f));
-    triangulate_polygon(vertices, idx, triangles);
+    // A face that is not planar has no one surface: with --facets openscad
+    // it is split as OpenSCAD splits it (its volume is OpenSCAD's), else by
+    // a fan or ear clipping (docs/openscad.md).
+    if (options_.facets == Facets::kOpenscad)
+      triangulate_face_as_openscad(vertices, idx, triangles);
+    else
+      triangulate_polygon(vertices, idx, triangles);
     face_of.resize(triangles.size(), static_cast<uint32_t>(f));
   }
   if (triangles.empty()) return std::nullopt;
+  if (!args.boolean("surface", false)) check_winding(args, vertices, triangles, face_of);
   Primitive prim = mesh_primitive(Mesh(std::move(vertices), std::move(triangles), std::move(face_of)));
   // surface = true: drawn as a surface even when closed (an NFF scene's
   // polygons), never weighed as a solid.
   if (args.boolean("surface", false)) surface_meshes_.insert(prim.mesh);
   return prim;
+}
+
+void SceneBuilder::check_winding(const Args& args, const std::vector<Vec3>& vertices,
+                                 const std::vector<std::array<uint32_t, 3>>& triangles,
+                                 const std::vector<uint32_t>& face_of) const {
+  // Each undirected edge: how often it is used each way round, and by which
+  // faces. Two faces using an edge the same way round are wound against
+  // each other: OpenSCAD's STL of it weighs the signed sum (a cube with one
+  // face reversed weighs a third of itself), CGAL refuses it ("The given
+  // mesh is not closed"), and parity would weigh the solid: no number is
+  // right, so it is an error.
+  struct Use {
+    int forward = 0, backward = 0;
+    uint32_t first_face = 0, second_face = 0;
+  };
+  std::unordered_map<uint64_t, Use> edges;
+  edges.reserve(triangles.size() * 2);
+  for (size_t t = 0; t < triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = triangles[t][static_cast<size_t>(k)], b = triangles[t][static_cast<size_t>((k + 1) % 3)];
+      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+      Use& use = edges[key];
+      if (use.forward + use.backward == 0)
+        use.first_face = face_of[t];
+      else
+        use.second_face = face_of[t];
+      (a < b ? use.forward : use.backward) += 1;
+    }
+  for (const auto& [key, use] : edges)
+    if ((use.forward == 2 && use.backward == 0) || (use.forward == 0 && use.backward == 2))
+      throw Error(args.node().loc,
+                  fmt::format("polyhedron(): faces {} and {} are wound against each other (both use the edge "
+                              "from point {} to point {} the same way round), so it has no inside to weigh; "
+                              "list every face's points clockwise seen from outside",
+                              std::min(use.first_face, use.second_face), std::max(use.first_face, use.second_face),
+                              key >> 32, key & 0xffffffffu));
+  // OpenSCAD lists faces clockwise seen from outside, so a closed, well
+  // wound polyhedron has a negative signed volume as listed. A positive one
+  // is inside out: CGAL takes it as the solid it encloses (so does parity),
+  // but openscad's STL of it alone weighs the negative volume.
+  const bool closed = std::all_of(edges.begin(), edges.end(),
+                                  [](const auto& e) { return e.second.forward == 1 && e.second.backward == 1; });
+  if (closed && mesh_volume(vertices, triangles) > 0)
+    warn(args.node().loc, "polyhedron(): its faces are wound inside out (OpenSCAD lists them clockwise seen "
+                          "from outside): weighed as the solid they enclose, as CGAL takes it; openscad's "
+                          "STL of it alone has the negative volume");
 }
 
 std::optional<Primitive> SceneBuilder::faceted_mesh(MeshData m) {

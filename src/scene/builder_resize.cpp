@@ -13,8 +13,13 @@ void SceneBuilder::resize(const Pending& p, const scad::Node& n, State state) {
     else
       newsize = Args::vec3_of(args, *v, "newsize", true, 0);
     for (int i = 0; i < 3; ++i)
-      if (!(newsize[i] >= 0) || !std::isfinite(newsize[i]))
-        throw Error(v->loc, "resize(): every 'newsize' must be a finite size >= 0 (0 keeps that axis)");
+      if (!(newsize[i] >= 0) || !std::isfinite(newsize[i])) {
+        // OpenSCAD scales by it anyway, and CGAL makes nothing of the result.
+        warn(v->loc, "resize(): a 'newsize' that is negative or not finite (it must be a finite size >= 0; "
+                     "0 keeps that axis): its children are skipped, as OpenSCAD draws nothing of them");
+        add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+        return;
+      }
   }
   bool autosize[3] = {false, false, false};
   if (const Value* v = args.get("auto")) {
@@ -56,7 +61,12 @@ void SceneBuilder::resize(const Pending& p, const scad::Node& n, State state) {
       }
       for (int i = 0; i < 3; ++i)
         if (autosize[i] && newsize[i] == 0) scale[i] = scale[largest];
-      state.world_from_local = checked(state.world_from_local * Mat4::scale(scale), n);
+      const Mat4 product = state.world_from_local * Mat4::scale(scale);
+      if (!usable(product, n)) {
+        add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+        return;
+      }
+      state.world_from_local = product;
     }
   }
   const uint32_t self = add_build_node(p, BuildNode{CsgKind::kUnion, true, 0, {}});
@@ -86,6 +96,7 @@ Box SceneBuilder::child_bounds(int ast_node) const {
   }
   Scene::Impl part;
   SceneBuilder builder(sub, options_, part);
+  builder.set_nested();
   builder.build();
   if (part.bounds.empty) return Box{};
   const Box loose{part.bounds.lo, part.bounds.hi};

@@ -123,11 +123,16 @@ MeshData mesh_with_openscad(const std::string& csg_text, const FileLoc& where, s
     file << csg_text;
     if (!file) throw Error(where, fmt::format("cannot write {}", in));
   }
-  run_openscad({"openscad", "-o", off, in}, log, where,
+  const std::string messages = run_openscad({"openscad", "-o", off, in}, log, where,
                fmt::format("{}() cannot be exact, so raycast meshes it", node),
                fmt::format("openscad could not mesh {}()", node));
-  if (!std::filesystem::exists(off))
-    throw Error(where, fmt::format("openscad made no mesh of {}() (is it empty or 2-D?)", node));
+  // OpenSCAD exports nothing of an empty result ("Current top level object
+  // is empty."): an empty mesh, which the caller warns of.
+  if (!std::filesystem::exists(off)) {
+    if (messages.find("object is empty") != std::string::npos) return MeshData{};
+    throw Error(where, fmt::format("openscad made no mesh of {}() (is it 2-D?){}{}", node,
+                                   messages.empty() ? "" : ":\n", messages));
+  }
   try {
     return read_mesh_file(off);
   } catch (const Error& e) {

@@ -77,6 +77,7 @@ Scene Scene::from_string(std::string_view text, const std::string& name) {
 Scene Scene::from_string(std::string_view text, const std::string& name, const LoadOptions& options) {
   BuildOptions build;
   build.facets = options.facets;
+  build.strict = options.strict;
   return Scene(build_scene(text, name, build));
 }
 
@@ -89,6 +90,7 @@ Scene Scene::load_file(const std::string& path) { return load_file(path, LoadOpt
 Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
   BuildOptions build;
   build.facets = options.facets;
+  build.strict = options.strict;
   if (has_extension(path, ".scad")) return Scene(build_openscad_scene(path, options.defines, build));
   if (!options.defines.empty())
     throw Error(FileLoc{path, 0, 0}, "definitions (-D) are only for a .scad model");
@@ -199,5 +201,6 @@ const std::vector<Light>& Scene::lights() const { return impl_->lights; }
 const Camera& Scene::camera() const { return impl_->camera; }
 const Color& Scene::background() const { return impl_->background; }
 const std::vector<std::string>& Scene::regions() const { return impl_->regions; }
+const std::vector<std::string>& Scene::warnings() const { return impl_->warnings; }
 
 }  // namespace raycast

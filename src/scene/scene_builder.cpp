@@ -39,6 +39,7 @@ void SceneBuilder::build() {
     visit(p);
   }
   simplify_and_flatten();
+  warn_if_empty();
 }
 
 uint32_t SceneBuilder::add_build_node(const Pending& p, BuildNode node) {
@@ -59,6 +60,60 @@ Mat4 SceneBuilder::checked(const Mat4& m, const scad::Node& n) const {
   if (!m.inverse())
     throw Error(n.loc, fmt::format("{}(): the transform is singular (it flattens space)", n.name));
   return m;
+}
+
+void SceneBuilder::warn_if_empty() {
+  if (nested_ || !out_.tree.surfaces.empty()) return;
+  // Where to say it: the first geometric statement, or the first cut.
+  const scad::Node* first = nullptr;
+  for (int r : ast_.roots)
+    if (!first && !is_setting(ast_.nodes[static_cast<size_t>(r)].name)) first = &ast_.nodes[static_cast<size_t>(r)];
+  if (!first) return;  // nothing was asked for
+  const CsgTree& tree = out_.tree;
+  if (tree.nodes.empty()) {
+    warn(first->loc, "the model is empty (nothing in it has a volume): it weighs 0, and OpenSCAD exports "
+                     "nothing of it");
+    return;
+  }
+  // Only a cut can empty what has primitives; rays find whether it did.
+  const auto cut = std::find_if(tree.nodes.begin(), tree.nodes.end(), [](const CsgNode& c) {
+    return c.kind == CsgKind::kIntersection || c.kind == CsgKind::kDifference;
+  });
+  if (cut == tree.nodes.end() || !tree.nodes[0].box.bounded() || !out_.bounds.bounded) return;
+  if (!tight_bounds(tree, tree.nodes[0].box).empty()) return;
+  for (const scad::Node& n : ast_.nodes)
+    if (n.name == "intersection" || n.name == "difference") {
+      first = &n;
+      break;
+    }
+  warn(first->loc, fmt::format("the model is empty (its {}() leaves nothing, as an intersection of disjoint "
+                               "parts does): it weighs 0, and OpenSCAD exports nothing of it",
+                               first->name));
+}
+
+bool SceneBuilder::usable(const Mat4& m, const scad::Node& n) const {
+  // OpenSCAD 2021.01 removes an object whose matrix holds inf or nan
+  // ("Transformation matrix contains Not-a-Number and/or Infinity -
+  // removing object", GeometryEvaluator.cc), and CGAL makes nothing of a
+  // flattened one.
+  if (!m.is_finite()) {
+    warn(n.loc, fmt::format("{}(): the transform is not finite (inf or nan): its children are skipped, as "
+                            "OpenSCAD skips them",
+                            n.name));
+    return false;
+  }
+  if (!m.inverse()) {
+    warn(n.loc, fmt::format("{}(): the transform flattens space (a scale of 0): its children are skipped, "
+                            "as OpenSCAD draws nothing of them",
+                            n.name));
+    return false;
+  }
+  return true;
+}
+
+void SceneBuilder::warn(const FileLoc& loc, const std::string& message) const {
+  if (options_.strict) throw Error(loc, message + " (an error under --strict)");
+  out_.warnings.emplace_back(Error(loc, message).what());
 }
 
 uint32_t SceneBuilder::add_node_at(uint32_t parent, size_t slot, BuildNode node) {
@@ -121,13 +176,21 @@ void SceneBuilder::visit(const Pending& p) {
       // A 2-D object takes a transform's x/y part, as in OpenSCAD.
       const Affine2 f = Affine2::from(m);
       if (!(std::fabs(f.det()) > 1e-300) || !std::isfinite(f.det()) || !std::isfinite(f.tx) ||
-          !std::isfinite(f.ty))
-        throw Error(n.loc, fmt::format("{}(): the transform flattens the 2-D object (its x/y part is "
-                                       "singular or not finite)",
-                                       name));
+          !std::isfinite(f.ty)) {
+        warn(n.loc, fmt::format("{}(): the transform flattens the 2-D object (its x/y part is singular or "
+                                "not finite): its children are skipped, as OpenSCAD skips them",
+                                name));
+        add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+        return;
+      }
       state.ext.frame = state.ext.frame * f;
     } else {
-      state.world_from_local = checked(state.world_from_local * m, n);
+      const Mat4 product = state.world_from_local * m;
+      if (!usable(m, n) || !usable(product, n)) {
+        add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+        return;
+      }
+      state.world_from_local = product;
     }
   } else if (name == "color") {
     Args args(n, {"c", "alpha"});
@@ -136,8 +199,11 @@ void SceneBuilder::visit(const Pending& p) {
     m.color = color_argument(args, "c", m.color);
     if (args.has("alpha")) {
       m.color.a = args.number("alpha", 1);
-      if (m.color.a < 0 || m.color.a > 1)
-        throw Error(args.get("alpha")->loc, "color(): 'alpha' must be between 0 and 1");
+      if (!(m.color.a >= 0 && m.color.a <= 1)) {
+        const double a = std::isnan(m.color.a) ? 1.0 : std::clamp(m.color.a, 0.0, 1.0);
+        warn(args.get("alpha")->loc, fmt::format("color(): 'alpha' {:g} is outside [0, 1]: taken as {:g}", m.color.a, a));
+        m.color.a = a;
+      }
     }
     if (!state.background) state.material = add_material(std::move(m), tex);
   } else if (name == "material") {
@@ -167,6 +233,10 @@ void SceneBuilder::visit(const Pending& p) {
   }
   if (in_2d) {
     const scad::Node& ext = ast_.nodes[static_cast<size_t>(state.ext.node)];
+    if (is_3d(name)) {  // ignored, as OpenSCAD ignores it (extrusion() warned of it)
+      add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+      return;
+    }
     if (!is_exact_2d_leaf(name))  // extrusion() meshes subtrees with others through openscad
       throw Error(n.loc, fmt::format("{}() under {}(): an extrusion takes 2-D objects (circle, square, "
                                      "polygon, text, ...) and 2-D operations",
@@ -175,15 +245,26 @@ void SceneBuilder::visit(const Pending& p) {
     emit_primitive(p, n, state, leaf_2d(n, state.ext), name);
     return;
   }
-  if (is_2d(name))
-    throw Error(n.loc, fmt::format("{}() is a 2-D object, and raycast casts rays at solids: extrude it "
-                                   "with linear_extrude() or rotate_extrude()",
-                                   name));
+  if (is_2d(name)) {
+    // OpenSCAD: "Ignoring 2D child object for 3D operation".
+    warn(n.loc, fmt::format("{}() is a 2-D object in a 3-D scene: ignored, as OpenSCAD ignores it (extrude "
+                            "it with linear_extrude() or rotate_extrude())",
+                            name));
+    add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+    return;
+  }
   if (name == "resize") {
     resize(p, n, state);
     return;
   }
   if (is_meshed_by_openscad(name)) {
+    if ((name == "hull" || name == "minkowski") &&
+        std::none_of(n.children.begin(), n.children.end(),
+                     [&](int c) { return !is_disabled(ast_.nodes[static_cast<size_t>(c)]); })) {
+      warn(n.loc, fmt::format("{}() of nothing is empty: it weighs 0, as OpenSCAD makes nothing of it", name));
+      add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+      return;
+    }
     ++out_.stats.openscad_meshes;
     emit_primitive(p, n, state, openscad_mesh(p.ast_node), name);
     return;
@@ -207,8 +288,13 @@ void SceneBuilder::emit_primitive(const Pending& p, const scad::Node& n, const S
   prim->material = state.material;
   prim->xf.world_from_local = state.world_from_local * local_offset_;
   const std::optional<Mat4> inverse = prim->xf.world_from_local.inverse();
-  if (!inverse || !prim->xf.world_from_local.is_finite())
-    throw Error(n.loc, fmt::format("{}(): the transform is singular (it flattens space)", n.name));
+  if (!inverse || !prim->xf.world_from_local.is_finite()) {
+    warn(n.loc, fmt::format("{}(): its transform is singular or not finite: skipped, as OpenSCAD draws "
+                            "nothing of it",
+                            n.name));
+    add_build_node(p, BuildNode{CsgKind::kEmpty, true, 0, {}});
+    return;
+  }
   prim->xf.local_from_world = *inverse;
   prim->world_frame = true;
   for (int i = 0; i < 3; ++i)

@@ -91,6 +91,9 @@ class SceneBuilder {
   }
 
   void build();
+  // A builder for part of a scene (resize's child): the whole model's
+  // checks (warn_if_empty) are left to the outer one.
+  void set_nested() { nested_ = true; }
 
  private:
   // A node to visit: where its result goes, and the state it is visited
@@ -125,6 +128,11 @@ class SceneBuilder {
     static constexpr std::string_view k2d[] = {"circle", "square", "polygon", "text", "offset", "projection"};
     return std::find(std::begin(k2d), std::end(k2d), name) != std::end(k2d);
   }
+  // 3-D objects, which an extrusion ignores (OpenSCAD: "Ignoring 3D child
+  // object for 2D operation").
+  static bool is_3d(std::string_view name) {
+    return (name != "import" && is_primitive_name(name)) || is_extrusion(name) || name == "surface";
+  }
   static bool is_exact_2d_leaf(std::string_view name) {
     return name == "circle" || name == "square" || name == "polygon";
   }
@@ -148,7 +156,25 @@ class SceneBuilder {
   // stack; each records its slot so the child order survives the stack.
   void push_children(const std::vector<int>& children, uint32_t self, const State& state);
 
+  // Whether a transform can be used: one that is not finite (inf, nan)
+  // or flattens space (a scale of 0) skips its children, as OpenSCAD skips
+  // them, with a warning.
+  bool usable(const Mat4& m, const scad::Node& n) const;
+  // The same as an error, where there is nothing to skip (inside a field).
   Mat4 checked(const Mat4& m, const scad::Node& n) const;
+
+  // OpenSCAD's leniency: what it ignores or skips with a warning, raycast
+  // ignores with a warning at `loc` (Scene::Impl::warnings), or refuses
+  // under BuildOptions::strict (--strict, --hardwarnings).
+  void warn(const FileLoc& loc, const std::string& message) const;
+
+  // Why a cube, sphere or cylinder draws nothing in OpenSCAD (a size that
+  // is 0, negative or not finite) and where, or nothing when it is a solid.
+  static std::optional<std::pair<std::string, FileLoc>> degenerate(const scad::Node& n);
+
+  // Whether the model's solid is empty though it has primitives (an
+  // intersection of disjoint parts): warned, as OpenSCAD exports nothing.
+  void warn_if_empty();
 
   uint32_t add_node_at(uint32_t parent, size_t slot, BuildNode node);
 
@@ -180,6 +206,7 @@ class SceneBuilder {
   // number of sides follows from it, as in OpenSCAD).
   struct Scan {
     std::string not_exact;  // the first node that has no exact extrusion ("" when all do)
+    std::vector<int> solids;  // 3-D objects in the 2-D subtree: ignored, as OpenSCAD ignores them
     double max_x = 0, min_x = 0;
     Loops outlines;  // every leaf's, for linear_extrude's number of slices
     bool positive_leaves = false, negative_leaves = false;  // leaves wholly at x >= 0, at x <= 0
@@ -276,6 +303,10 @@ class SceneBuilder {
   FieldPart compile_field(int ast_node, field::Emitter& e, const field::Point& p, int parent, int depth);
 
   std::optional<Primitive> polyhedron(const Args& args);
+  // Refuses a polyhedron two of whose faces use an edge the same way round.
+  // Warns of one wound inside out (OpenSCAD's STL of it weighs negative).
+  void check_winding(const Args& args, const std::vector<Vec3>& vertices,
+                     const std::vector<std::array<uint32_t, 3>>& triangles, const std::vector<uint32_t>& face_of) const;
 
   // A round primitive as OpenSCAD's polygon mesh (--facets).
   std::optional<Primitive> faceted_mesh(MeshData m);
@@ -299,6 +330,7 @@ class SceneBuilder {
   std::vector<Pending> pending_;
   std::optional<uint32_t> show_only_;
   bool has_background_ = false;
+  bool nested_ = false;
   int region_level_parent_ = -1;
   std::map<std::string, double> last_facets_;
   Mat4 local_offset_;                  // set by primitive(): its local frame within the node's frame

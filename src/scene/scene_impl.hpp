@@ -30,11 +30,15 @@ struct Scene::Impl {
   std::vector<std::string> regions;
   SceneStats stats;
   Bounds bounds;
+  // What was ignored or skipped as OpenSCAD ignores it, each "FILE:LINE:COL:
+  // message" (BuildOptions::strict makes each an error instead).
+  std::vector<std::string> warnings;
 };
 
 struct BuildOptions {
   bool union_bvh = true;  // false: unions scan their children in order (tests compare the two)
   Facets facets = Facets::kAuto;
+  bool strict = false;  // every warning (what OpenSCAD would skip with a warning) is an error
 };
 
 /// Builds a scene from scene-language text (src/scene/scene_builder.cpp).
@@ -54,7 +58,8 @@ std::shared_ptr<Scene::Impl> build_openscad_scene(const std::string& path,
 
 /// Meshes CSG-tree text with openscad (`openscad -o part.off part.csg`), for
 /// the nodes that cannot be exact (hull, minkowski, offset, text, ...);
-/// errors are located at `where` and name `node`.
+/// errors are located at `where` and name `node`; an empty result (openscad
+/// exports nothing of it) is an empty mesh.
 MeshData mesh_with_openscad(const std::string& csg_text, const FileLoc& where, std::string_view node);
 
 /// Builds a scene from NFF text (src/scene/nff_scene.cpp); the text is

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -403,12 +404,10 @@ TEST(ScadParser, Errors) {
   expect_error("cube(1e999);", 1, 6, "number out of range");
   expect_error("cube(-1e999);", 1, 7, "number out of range");
   expect_error("cube([1, 123456789e305]);", 1, 10, "number out of range");
-  expect_error("cube(nan);", 1, 6, "expected a value, found identifier 'nan'");
-  expect_error("cube(inf);", 1, 6, "expected a value, found identifier 'inf'");
-  expect_error("cube(-inf);", 1, 7, "expected a number after '-', found identifier 'inf'");
   expect_error("cube(- \"a\");", 1, 8, "expected a number after '-', found string \"a\"");
   expect_error("cube(-[1]);", 1, 7, "expected a number after '-', found '['");
-  expect_error("cube(nan @);", 1, 6, "expected a value, found identifier 'nan'");
+  expect_error("cube(nan @);", 1, 10, "unexpected character '@'");
+  expect_error("cube(infinity);", 1, 6, "expected a value, found identifier 'infinity'");
   expect_error("cube($fn);", 1, 6, "expected a value, found identifier '$fn'");
   expect_error("cube(size = );", 1, 13, "expected a value, found ')'");
   expect_error("cube(1,,2);", 1, 8, "expected a value, found ','");
@@ -615,6 +614,22 @@ TEST(ScadParser, ParseFile) {
   }
   std::remove(path.c_str());
   rmdir(dir.c_str());
+}
+
+// OpenSCAD's CSG output writes an infinite or undefined number as inf or
+// nan (scale([1, 1, 1 / 0]) becomes multmatrix([..., [0, 0, inf, 0], ...])).
+TEST(ScadParser, InfAndNanAreNumbers) {
+  const Ast ast = parse("multmatrix(m = [inf, -inf, nan, +inf]);", "t.csg");
+  ASSERT_EQ(ast.nodes.size(), 1u);
+  const Value& m = ast.nodes[0].args.at(0).value;
+  ASSERT_TRUE(m.is_vector());
+  ASSERT_EQ(m.items.size(), 4u);
+  for (const Value& v : m.items) EXPECT_TRUE(v.is_number());
+  EXPECT_EQ(m.items[0].number, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m.items[1].number, -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(m.items[2].number));
+  EXPECT_EQ(m.items[3].number, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(m.items[1].loc.column, 22);  // the sign's column
 }
 
 }  // namespace

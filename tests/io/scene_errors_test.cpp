@@ -31,14 +31,13 @@ INSTANTIATE_TEST_SUITE_P(
         // Syntax
         BadScene{"cube(1)", "bad.csg:1:8:"}, BadScene{"cube(1;", "bad.csg:1:7:"},
         BadScene{"union() {\n cube(1);\n", "not closed"}, BadScene{"cube(1);\n}", "bad.csg:2:1:"},
-        BadScene{"cube(size = nan);", "nan"}, BadScene{"cube(size = 1e999);", "out of range"},
+        BadScene{"cube(size = 1e999);", "out of range"},
         BadScene{"x = 3;", "bad.csg:1:"},
         // Unknown things
         BadScene{"cubee(1);", "bad.csg:1:1: unknown node 'cubee'"},
         BadScene{"cube(sise = 1);", "bad.csg:1:6: unknown argument 'sise' for cube()"},
         BadScene{"cube(1, true, 3);", "at most 2 positional"},
-        BadScene{"cube(size = 1, size = 2);", "given twice"}, BadScene{"square(1);", "is a 2-D object"},
-        BadScene{"linear_extrude(height = 1) cube(1);", "an extrusion takes 2-D objects"},
+        BadScene{"cube(size = 1, size = 2);", "given twice"},
         BadScene{"rotate_extrude() translate([-1, 0]) square(2);", "both sides of the rotation axis"},
         BadScene{"rotate_extrude() translate([1, 0]) circle(2);", "both sides of the rotation axis"},
         BadScene{"rotate_extrude() { translate([-5, 0]) square(2); translate([5, 0]) square(2); }",
@@ -47,8 +46,6 @@ INSTANTIATE_TEST_SUITE_P(
             "linear_extrude(height = 1) polygon(points = [[0, 0], [1, 0], [0, 1]], paths = [[0, 1, 5]]);",
             "not a point number"},
         BadScene{"linear_extrude(height = 1, scale = -1) square(1);", "must not be negative"},
-        BadScene{"linear_extrude(height = 1) scale([0, 1]) square(1);", "flattens the 2-D object"},
-        BadScene{"resize([-1, 0, 0]) cube(1);", "finite size >= 0"},
         BadScene{"resize([10, 0, 0]) halfspace();", "unbounded"},
         // Wrong types and counts
         BadScene{"cube(size = \"big\");",
@@ -60,24 +57,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"multmatrix([[1, 0, 0], [0, 1, 0]]) cube(1);", "4x4"},
         BadScene{"color(\"notacolour\") cube(1);", "unknown colour name"},
         BadScene{"color(\"#12345\") cube(1);", "bad hex colour"},
-        BadScene{"color([1, 2, 0]) cube(1);", "between 0 and 1"},
         BadScene{"polyhedron(points = [[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces = [[0, 1, 5]]);",
                  "not a point number"},
         BadScene{"polyhedron(points = [[0, 0, 0], [1, 0, 0]], faces = [[0, 1]]);", "fewer than 3 points"},
+        // A cube with its top reversed: openscad's STL weighs 8 of 24, CGAL refuses it.
+        BadScene{"polyhedron(points = [[0, 0, 0], [4, 0, 0], [4, 3, 0], [0, 3, 0], [0, 0, 2], [4, 0, 2], [4, 3, 2], "
+                 "[0, 3, 2]], faces = [[0, 1, 2, 3], [5, 6, 7, 4], [0, 4, 5, 1], [1, 5, 6, 2], [2, 6, 7, 3], "
+                 "[3, 7, 4, 0]]);",
+                 "bad.csg:1:1: polyhedron(): faces 1 and "},
         BadScene{"quadric(coefficients = [1, 1, 1]);", "a vector of 10 numbers"},
         BadScene{"quadric(coefficients = [1, 1, 1, 0, 0, 0, 0, 0, 0, -1]);", "'bounds'"},
         BadScene{"cube(1) { sphere(1); }", "takes no children"},
         // Bad values
-        BadScene{"cube(-1);", "bad.csg:1:6: cube(): 'size' must not be negative"},
-        BadScene{"sphere(r = -2);", "must not be negative"},
-        BadScene{"cylinder(h = -1, r = 1);", "'h' must not be negative"},
         BadScene{"torus(R = 0, r = 1);", "'R' must be positive"},
         BadScene{"halfspace(normal = [0, 0, 0]);", "must not be zero"},
-        BadScene{"scale([1, 0, 1]) cube(1);", "bad.csg:1:1: scale(): the transform is singular"},
-        BadScene{"multmatrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1]]) cube(1);", "singular"},
         BadScene{"multmatrix([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]) cube(1);",
                  "bottom row"},
-        BadScene{"scale([1e300, 1e300, 1e300]) scale([1e300, 1, 1]) cube(1);", "not finite"},
         BadScene{"mirror([0, 0, 0]) cube(1);", "must not be zero"},
         BadScene{"rotate(a = 30, v = [0, 0, 0]) cube(1);", "must not be zero"},
         BadScene{"material(density = 0) cube(1);", "'density' must be positive"},
@@ -89,10 +84,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"light(color = [1, 1, 1]);", "exactly one of 'position'"},
         BadScene{"camera(); camera();", "already has a camera"},
         BadScene{"background(\"red\"); background(\"blue\");", "already has a background"},
-        BadScene{"cylinder(d = -2);", "bad.csg:1:14: cylinder(): 'd' must not be negative"},
         BadScene{"sphere(r = -1, d = 2);", "'r' must not be negative"},
         BadScene{"for (i = [0:3]) cube(1);", "bad.csg:1:1: unknown node 'for'"},
-        BadScene{"color(\"red\", alpha = 5) cube(1);", "'alpha' must be between 0 and 1"},
         BadScene{"cube([1, \"a\", 2]);",
                  "bad.csg:1:10: cube(): 'size' must be a vector of 3 numbers, found a string at position 1"},
         BadScene{"difference(1) cube(1);", "difference() takes no positional arguments"},
@@ -109,7 +102,8 @@ TEST(SceneErrors, MissingFileNamesTheFile) {
 }
 
 TEST(SceneErrors, ZeroSizesAreEmptyNotErrors) {
-  // As in OpenSCAD: a zero-size primitive is no geometry at all.
+  // As in OpenSCAD: a zero-size primitive is no geometry at all (with a
+  // warning: tests/scene/openscad_lenient_test.cpp).
   EXPECT_EQ(load_error("cube(0); sphere(0); cylinder(h = 0, r = 1);"), "");
   EXPECT_TRUE(Scene::from_string("cube([1, 0, 1]);").bounds().empty);
   EXPECT_TRUE(Scene::from_string("").bounds().empty);
