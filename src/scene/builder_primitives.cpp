@@ -76,7 +76,14 @@ std::optional<std::pair<std::string, FileLoc>> SceneBuilder::degenerate(const sc
   // own make() reports anything else.
   auto numbers = [&](std::string_view arg) {
     std::vector<const Value*> xs;
-    if (const scad::Argument* a = n.find_arg(arg)) {
+    // Positional: cube(size), sphere(r), cylinder(h, r1, r2).
+    const int position = arg == "size" || (arg == "r" && name == "sphere") || arg == "h" ? 0
+                         : arg == "r1"                                                   ? 1
+                         : arg == "r2"                                                   ? 2
+                                                                                         : -1;
+    const scad::Argument* a = n.find_arg(arg);
+    if (!a && position >= 0) a = n.positional(static_cast<size_t>(position));
+    if (a) {
       if (a->value.is_number()) xs.push_back(&a->value);
       if (a->value.is_vector())
         for (const Value& item : a->value.items)
