@@ -1,0 +1,3 @@
+// raycast OpenSCAD compatibility corpus (CC0 1.0, public domain): modifier highlight
+cube(5);
+#translate([10, 0, 0]) cube(3);
