@@ -86,6 +86,7 @@ std::shared_ptr<Scene::Impl> with_colors(std::shared_ptr<Scene::Impl> impl, cons
 Scene Scene::from_string(std::string_view text, const std::string& name, const LoadOptions& options) {
   BuildOptions build;
   build.facets = options.facets;
+  build.strict = options.strict;
   return Scene(with_colors(build_scene(text, name, build), options));
 }
 
@@ -98,6 +99,7 @@ Scene Scene::load_file(const std::string& path) { return load_file(path, LoadOpt
 Scene Scene::load_file(const std::string& path, const LoadOptions& options) {
   BuildOptions build;
   build.facets = options.facets;
+  build.strict = options.strict;
   if (has_extension(path, ".scad"))
     return Scene(with_colors(build_openscad_scene(path, options.defines, build), options));
   if (!options.defines.empty())
@@ -246,5 +248,6 @@ const std::vector<Light>& Scene::lights() const { return impl_->lights; }
 const Camera& Scene::camera() const { return impl_->camera; }
 const Color& Scene::background() const { return impl_->background; }
 const std::vector<std::string>& Scene::regions() const { return impl_->regions; }
+const std::vector<std::string>& Scene::warnings() const { return impl_->warnings; }
 
 }  // namespace raycast
