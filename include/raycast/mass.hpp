@@ -38,6 +38,11 @@ struct MassOptions {
   /// When set and it becomes true, the integration stops soon and throws
   /// raycast::Error("interrupted").
   const std::atomic<bool>* cancel = nullptr;
+  /// Planar faces (blocks, meshes) that no other surface cuts are
+  /// integrated in closed form, the rays counting only the rest
+  /// (src/analysis/planar_faces.hpp). false: every face by the rays (the
+  /// tests compare the two).
+  bool exact_planar_faces = true;
 };
 
 using Matrix3 = std::array<std::array<double, 3>, 3>;
@@ -97,6 +102,11 @@ struct MassSegment {
   /// edge of its footprint lies between them: the integrand jumps or kinks
   /// there, and the quadrature places a breakpoint.
   uint64_t in_id = 0, out_id = 0;
+  /// -1: the piece counts negatively. With MassSource::exact, a source
+  /// gives the pieces [z_ref, z] under the crossings it leaves to the rays,
+  /// +1 under an exit and −1 under an entry (the divergence theorem along
+  /// the ray), and they may overlap.
+  int sign = 1;
 };
 
 /// A solid given by the rays parallel to +z through it, for the same
@@ -124,6 +134,14 @@ struct MassSource {
   /// of blocks and meshes): sampled exactly, since the rays along z do not
   /// see a corner as a change. Optional.
   std::vector<Vec3> corners;
+  /// Part of the integral known in closed form (a scene's planar faces:
+  /// src/analysis/planar_faces.hpp), added to what the rays give:
+  /// ∫ {1, ρ, ρx, ρy, ρz, ρx², ρy², ρz², ρxy, ρxz, ρyz} dV with x, y, z
+  /// relative to `exact_about`, then each region's volume and mass, and
+  /// the error of each. Not with overlap_pairs.
+  bool has_exact = false;
+  Vec3 exact_about{};
+  std::vector<double> exact, exact_error;
 };
 
 /// The adaptive quadrature of mass_properties(Scene) over a caller's

@@ -19,6 +19,7 @@
 #include <limits>
 #include <mutex>
 
+#include "analysis/planar_faces.hpp"
 #include "analysis/quadrature.hpp"
 #include "scene/scene_impl.hpp"
 
@@ -76,6 +77,8 @@ struct Layout {
 // Per-thread working memory: the pieces of one ray, and its ray count.
 struct Caster {
   double density = 0;  // the largest seen
+  int most_segments = 0;  // the most pieces of the whole solid on one ray
+  bool signed_pieces = false;  // pieces that count negatively seen (MassSource::exact)
   std::vector<MassSegment> segments;
   std::vector<std::vector<const MassSegment*>> by_region;
   uint64_t rays = 0;
@@ -117,6 +120,7 @@ class MassIntegrator {
     if (!src.segments) throw Error("no segment source to weigh");
     center_ = box_.center();
     size_ = std::max({box_.size().x, box_.size().y, box_.size().z});
+    if (src.has_exact) shift_exact(src);
     magnitude_ = size_;
     for (int a = 0; a < 3; ++a)
       magnitude_ = std::max({magnitude_, std::fabs(src.lo[a]), std::fabs(src.hi[a])});
@@ -134,6 +138,40 @@ class MassIntegrator {
     pieces_y_ = std::clamp(static_cast<int>(std::ceil(2 * box_.size().y / std::max(min_y, 1e-300))), 8, 512);
   }
 
+  // The closed-form part's moments about the box centre (parallel axes).
+  void shift_exact(const MassSource& src) {
+    const Vec3 d = center_ - src.exact_about;
+    std::vector<double> m = src.exact, e = src.exact_error;
+    m.resize(std::max<size_t>(m.size(), kMain), 0.0);
+    e.resize(m.size(), 0.0);
+    exact_ = m;
+    exact_error_ = e;
+    for (int c = 0; c < 2; ++c) {
+      exact_[c] = m[c];
+      exact_error_[c] = e[c];
+    }
+    for (int i = 0; i < 3; ++i) {
+      exact_[2 + i] = m[2 + i] - d[i] * m[1];
+      exact_error_[2 + i] = e[2 + i] + std::fabs(d[i]) * e[1];
+    }
+    const int second[3][3] = {{5, 8, 9}, {8, 6, 10}, {9, 10, 7}};
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) {
+        const int c = second[i][j];
+        exact_[c] = m[c] - d[i] * m[2 + j] - d[j] * m[2 + i] + d[i] * d[j] * m[1];
+        exact_error_[c] = e[c] + std::fabs(d[i]) * e[2 + j] + std::fabs(d[j]) * e[2 + i] +
+                          std::fabs(d[i] * d[j]) * e[1];
+      }
+  }
+
+  // Adds the closed-form part (if any) to a vector of the integrand's components.
+  void add_exact(double* v, double* e) const {
+    for (size_t c = 0; c < exact_.size() && static_cast<int>(c) < layout_.segments(); ++c) {
+      v[c] += exact_[c];
+      if (e) e[c] += exact_error_[c];
+    }
+  }
+
   MassProperties run() {
     start_ = std::chrono::steady_clock::now();
     const int threads = options_.threads > 0 ? options_.threads : tbb::info::default_concurrency();
@@ -144,11 +182,13 @@ class MassIntegrator {
     arena.execute([&] {
       if (options_.resolution > 0) {
         fixed_grid(options_.resolution, value.data(), error.data());
+        add_exact(value.data(), error.data());
       } else {
         // Scales from a coarse pass, then the adaptive integral to tolerance.
         std::vector<double> allowance(k, 0.0);
         floor_rel = coarse_scales(allowance.data());
         outer(allowance.data(), value.data(), error.data());
+        add_exact(value.data(), error.data());
       }
     });
     if (options_.resolution == 0) floor_rel = rounding_floor(value);
@@ -173,10 +213,16 @@ class MassIntegrator {
     }
     uint64_t h = kFnvBasis, n = 0;
     for (const MassSegment& seg : c.segments) {
-      const double len = seg.z_out - seg.z_in, rho = seg.density;
+      const double len = seg.sign < 0 ? seg.z_in - seg.z_out : seg.z_out - seg.z_in, rho = seg.density;
+      if (seg.sign < 0) c.signed_pieces = true;
       c.density = std::max(c.density, std::fabs(rho));
       if (seg.region >= 0) {
         if (seg.region >= layout_.regions) continue;
+        if (seg.sign < 0) {  // a piece counted negatively (MassSource::exact)
+          v[kMain + 2 * seg.region] -= seg.z_out - seg.z_in;
+          v[kMain + 2 * seg.region + 1] -= rho * (seg.z_out - seg.z_in);
+          continue;
+        }
         v[kMain + 2 * seg.region] += len;
         v[kMain + 2 * seg.region + 1] += rho * len;
         c.by_region[seg.region].push_back(&seg);
@@ -201,6 +247,7 @@ class MassIntegrator {
       v[10] += dy * z1m;
     }
     v[layout_.segments()] = static_cast<double>(n);
+    c.most_segments = std::max(c.most_segments, static_cast<int>(n));
     for (size_t p = 0; p < layout_.pairs.size(); ++p) {
       const auto [a, b] = layout_.pairs[p];
       if (c.by_region[a].empty() || c.by_region[b].empty()) continue;
@@ -411,9 +458,9 @@ class MassIntegrator {
     // A bound on each component of a ray's integrand: the box's height
     // times the densest material seen times the moment's lever arms.
     const double half = 0.5 * std::sqrt(dot(box_.size(), box_.size()));
-    const double l = box_.size().z * std::max(density_, 1e-300);
+    const double l = box_.size().z * std::max(density_, 1e-300) * overlap_;
     bound_.assign(k, 0);
-    bound_[0] = box_.size().z;
+    bound_[0] = box_.size().z * overlap_;
     bound_[1] = l;
     for (int c = 2; c <= 4; ++c) bound_[c] = l * half;
     for (int c = 5; c <= 10; ++c) bound_[c] = l * half * half;
@@ -615,9 +662,15 @@ class MassIntegrator {
     const int k = layout_.size();
     std::vector<double> v(k), e(k);
     fixed_grid(std::max(pieces_x_, pieces_y_) / 2 + 1, v.data(), e.data());
+    add_exact(v.data(), nullptr);
     const double floor = rounding_floor(v);
     const std::vector<double> s = scales(v);
-    for (const Caster& c : casters_) density_ = std::max(density_, c.density);
+    for (const Caster& c : casters_) {
+      density_ = std::max(density_, c.density);
+      // Signed pieces from a common base may overlap: a ray's integrand is
+      // bounded by their number times the box's height.
+      if (c.signed_pieces) overlap_ = std::max(overlap_, 2.0 * std::max(c.most_segments, 1));
+    }
     for (int c = 0; c < layout_.segments(); ++c)
       allowance[c] = 0.9 * std::max(options_.tolerance - floor, floor) * s[c];
     allowance[layout_.segments()] = -1;  // counted, not refined for
@@ -698,6 +751,8 @@ class MassIntegrator {
   double eps_x_ = 0, eps_y_ = 0;  // set by outer()
   std::vector<double> bound_;     // set by outer()
   double density_ = 1;            // the largest density seen by coarse_scales()
+  double overlap_ = 1;            // how many signed pieces may overlap on a ray (coarse_scales())
+  std::vector<double> exact_, exact_error_;  // MassSource::exact about the box centre
   tbb::enumerable_thread_specific<Caster> casters_;
   std::chrono::steady_clock::time_point start_;
   std::atomic<int> stop_{0};
@@ -819,7 +874,7 @@ MassProperties MassIntegrator::assemble(const std::vector<double>& v, const std:
 // The scene's solid as a MassSource: its CSG tree's spans along z.
 class SceneSource {
  public:
-  explicit SceneSource(const Scene::Impl& s) : s_(s) {
+  SceneSource(const Scene::Impl& s, const MassOptions& options) : s_(s) {
     // Surfaces first: they are outside the solid's tree and bounds.
     if (s.stats.open_edges > 0)
       throw Error(
@@ -871,8 +926,13 @@ class SceneSource {
     }
     source_.feature_x = min_x;
     source_.feature_y = min_y;
-    // The corners of blocks and meshes, while they are few.
-    for (const Primitive& prim : s.tree.primitives) {
+    exact_planar_faces(options);
+    // The corners of blocks and meshes, while they are few (only those
+    // whose faces the rays see).
+    for (size_t p = 0; p < s.tree.primitives.size(); ++p) {
+      const Primitive& prim = s.tree.primitives[p];
+      if (!exact_.empty() && std::all_of(exact_[p].begin(), exact_[p].end(), [](uint8_t e) { return e != 0; }))
+        continue;
       auto add = [&](const Vec3& local) { source_.corners.push_back(prim.xf.world_from_local.point(local)); };
       if (prim.type == PrimitiveType::kBlock) {
         for (int c = 0; c < 8; ++c)
@@ -893,6 +953,65 @@ class SceneSource {
   const MassSource& source() const { return source_; }
 
  private:
+  // Where every solid primitive has the same density and no region has
+  // figures of its own: the planar faces whose share has a closed form
+  // (analysis/planar_faces.hpp), which the rays then leave out.
+  void exact_planar_faces(const MassOptions& options) {
+    if (!options.exact_planar_faces || !source_.overlap_pairs.empty()) return;
+    const auto& prims = s_.tree.primitives;
+    double rho = 0;
+    bool first = true, planar = false;
+    for (size_t p = 0; p < prims.size(); ++p) {
+      if (!solid_.empty() && solid_[p] == 0) continue;
+      const double d = s_.materials[prims[p].material].density;
+      if (!first && d != rho) return;
+      rho = d;
+      first = false;
+      planar |= prims[p].type == PrimitiveType::kBlock || prims[p].type == PrimitiveType::kMesh;
+    }
+    if (!planar) return;
+    const Vec3 about = Box{source_.lo, source_.hi}.center();
+    const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+    planar::ExactFaces faces;
+    std::vector<planar::ExactFaces> regions(masks_.size());
+    tbb::task_arena(threads).execute([&] {
+      faces = planar::exact_faces(s_, solid_, rho, z_start_, about);
+      // Each region's own solid, when no two overlap: its faces as its
+      // solid alone has them.
+      for (size_t r = 0; r < masks_.size() && faces.exact_faces > 0; ++r)
+        regions[r] = planar::exact_faces(s_, masks_[r], rho, z_start_, about);
+    });
+    if (faces.exact_faces == 0) return;
+    exact_ = std::move(faces.exact);
+    polygon_ = std::move(faces.signature);
+    source_.has_exact = true;
+    source_.exact_about = about;
+    source_.exact.assign(faces.value.begin(), faces.value.end());
+    source_.exact_error.assign(faces.error.begin(), faces.error.end());
+    for (planar::ExactFaces& r : regions) {
+      region_exact_.push_back(std::move(r.exact));
+      for (int c = 0; c < 2; ++c) {
+        source_.exact.push_back(r.value[c]);
+        source_.exact_error.push_back(r.error[c]);
+      }
+    }
+  }
+
+  // A crossing's name in the rays' signatures: a flat polygon's triangles
+  // by the polygon (the integrand is smooth across their common edges).
+  uint64_t polygon_id(const SurfaceRef& r) const {
+    if (r.is_surface() && r.primitive < polygon_.size() && r.face < polygon_[r.primitive].size() &&
+        polygon_[r.primitive][r.face] != 0)
+      return uint64_t{r.primitive} << 32 | (uint64_t{1} << 31) | (polygon_[r.primitive][r.face] - 1);
+    return id(r);
+  }
+
+  static bool exact_in(const std::vector<std::vector<uint8_t>>& table, const SurfaceRef& r) {
+    return r.is_surface() && r.primitive < table.size() && r.face < table[r.primitive].size() &&
+           table[r.primitive][r.face] != 0;
+  }
+  bool exact(const SurfaceRef& r) const { return exact_in(exact_, r); }
+
   struct Caster {
     CsgEvaluator eval;
     SpanList spans;
@@ -912,6 +1031,28 @@ class SceneSource {
       c.eval.all_spans(s_.tree, ray, c.spans);
     else
       c.eval.all_spans(s_.tree, ray, solid_, c.spans);
+    if (!exact_.empty()) {
+      // Only the crossings of faces without a closed form, each as the
+      // piece from z_start_ up to it: + under an exit, − under an entry.
+      for (const Span& span : c.spans) {
+        if (!exact(span.in))
+          out.push_back({z_start_, z_start_ + span.t_in, density(span), -1, polygon_id(span.in), 1, -1});
+        if (!exact(span.out))
+          out.push_back({z_start_, z_start_ + span.t_out, density(span), -1, polygon_id(span.out), 2, 1});
+      }
+      if (solid_only || masks_.empty()) return 1;
+      for (size_t r = 0; r < masks_.size(); ++r) {
+        c.eval.all_spans(s_.tree, ray, masks_[r], c.spans);
+        const int g = static_cast<int>(r);
+        for (const Span& span : c.spans) {
+          if (!exact_in(region_exact_[r], span.in))
+            out.push_back({z_start_, z_start_ + span.t_in, density(span), g, polygon_id(span.in), 1, -1});
+          if (!exact_in(region_exact_[r], span.out))
+            out.push_back({z_start_, z_start_ + span.t_out, density(span), g, polygon_id(span.out), 2, 1});
+        }
+      }
+      return 1 + static_cast<int>(masks_.size());
+    }
     for (const Span& span : c.spans)
       out.push_back(
           {z_start_ + span.t_in, z_start_ + span.t_out, density(span), -1, id(span.in), id(span.out)});
@@ -930,6 +1071,9 @@ class SceneSource {
   double z_start_ = 0;
   std::vector<std::vector<uint8_t>> masks_;
   std::vector<uint8_t> solid_;  // empty, or 0 for the background primitives the solid leaves out
+  std::vector<std::vector<uint8_t>> exact_;  // per primitive and face: integrated in closed form
+  std::vector<std::vector<uint32_t>> polygon_;  // per primitive and triangle: its flat polygon + 1, or 0
+  std::vector<std::vector<std::vector<uint8_t>>> region_exact_;  // exact_ for each region's own solid
   tbb::enumerable_thread_specific<Caster> casters_;
 };
 
@@ -950,7 +1094,7 @@ MassProperties mass_properties(const MassSource& source, const MassOptions& opti
 
 MassProperties mass_properties(const Scene& scene, const MassOptions& options) {
   check_options(options);
-  const SceneSource source(scene.impl());
+  const SceneSource source(scene.impl(), options);
   MassProperties r = mass_properties(source.source(), options);
   if (r.regions.empty() && scene.impl().regions.size() == 1)
     r.regions.push_back({scene.impl().regions[0], r.volume, r.mass});
