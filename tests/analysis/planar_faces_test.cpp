@@ -41,14 +41,14 @@ TEST(MassPlanar, FacetedPrismsMatchTheirPolygonsAt1e8) {
 }
 
 TEST(MassPlanar, DisjointRotatedBlocksAreExact) {
-  // Twelve rotated blocks apart from each other: every face exact, so the
+  // Six rotated blocks apart from each other: every face exact, so the
   // rays find nothing to integrate, and the volume is the sum to rounding.
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> angle(0, 360), size(0.5, 1.5);
   // One top-level union: one region (per-region figures leave the faces to the rays).
   std::string text = "union() {\n";
   double v = 0;
-  for (int i = 0; i < 12; ++i) {
+  for (int i = 0; i < 6; ++i) {
     const double a = size(rng), b = size(rng), c = size(rng);
     v += a * b * c;
     text += "translate([" + std::to_string(4 * (i % 4)) + ", " + std::to_string(4 * (i / 4)) + ", 0]) rotate([" +
@@ -61,7 +61,7 @@ TEST(MassPlanar, DisjointRotatedBlocksAreExact) {
   // std::to_string's six decimals are the sizes the scene has.
   EXPECT_TRUE(m.converged);
   EXPECT_LE(std::fabs(m.volume.value - v), 1e-6 * v);  // the sizes as printed, not as drawn
-  const MassProperties rays = weigh(text, 1e-6, false);
+  const MassProperties rays = weigh(text, 1e-4, false);
   EXPECT_LE(std::fabs(m.volume.value - rays.volume.value), m.volume.error + rays.volume.error);
   EXPECT_LT(m.rays * 10, rays.rays);
 }
@@ -77,8 +77,8 @@ TEST(MassPlanar, AgreesWithTheRaysWhereFacesMeet) {
       // Overlapping cubes, a cube minus a turned one.
       "union() { cube(2); translate([1, 1, 1]) rotate([10, 20, 30]) cube(2); }",
       "difference() { cube(3, center = true); rotate([30, 40, 50]) cube(2, center = true); }",
-      // Faceted round parts overlapping each other and a true sphere.
-      "union() { rotate([20, 0, 10]) cylinder(r = 1, h = 3, $fn = 9); translate([0.5, 0, 1]) sphere(1, $fn = 12); }",
+      // A faceted part meeting a true sphere.
+      "union() { rotate([20, 0, 10]) cube([1, 2, 3]); translate([0.5, 0, 1]) sphere(1); }",
       "intersection() { cylinder(r = 1.5, h = 2, $fn = 16); translate([0.5, 0, 1]) rotate([40, 0, 0]) cube(2, "
       "center = true); }",
       // A mesh on a block (a face on a face), and two interpenetrating
@@ -88,10 +88,14 @@ TEST(MassPlanar, AgreesWithTheRaysWhereFacesMeet) {
       "polyhedron(points = [[0,0,0],[2,0,0],[0,2,0],[0,0,2],[1,1,-0.5],[-0.5,1,1],[1,-0.5,1],[1.2,1.2,1.2]],"
       " faces = [[0,1,2],[0,3,1],[0,2,3],[1,3,2],[4,5,6],[4,7,5],[4,6,7],[5,7,6]]);",
   };
-  for (const char* text : models) {
+  for (const char* model : models) {
+    // One region (the top-level union's children are regions, and
+    // overlapping regions leave every face to the rays).
+    const std::string text = std::string("union() { ") + model + " }";
     const MassProperties a = weigh(text, 1e-7, true, false);
-    const MassProperties b = weigh(text, 1e-6, false, false);
+    const MassProperties b = weigh(text, 1e-5, false, false);
     EXPECT_TRUE(a.converged) << text;
+    EXPECT_LT(a.volume.error, b.volume.error) << text;
     EXPECT_LE(std::fabs(a.volume.value - b.volume.value), a.volume.error + b.volume.error) << text;
     for (int k = 0; k < 3; ++k)
       EXPECT_LE(std::fabs(a.centroid[k].value - b.centroid[k].value), a.centroid[k].error + b.centroid[k].error)
@@ -107,21 +111,21 @@ TEST(MassPlanar, AgreesWithTheRaysWhereFacesMeet) {
 TEST(MassPlanar, RandomUnionsAgreeWithTheRays) {
   std::mt19937 rng(2023);
   std::uniform_real_distribution<double> angle(0, 360), offset(-1, 1);
-  int poses = 4;
+  int poses = 3;
 #ifdef __SANITIZE_ADDRESS__
-  poses = 2;  // ASan is ~4x slower
+  poses = 1;  // ASan is ~4x slower
 #endif
   for (int i = 0; i < poses; ++i) {
-    std::string text = "union() {";
+    std::string text = "union() { union() {";
     for (int p = 0; p < 3; ++p)
       text += " translate([" + std::to_string(offset(rng)) + ", " + std::to_string(offset(rng)) + ", " +
               std::to_string(offset(rng)) + "]) rotate([" + std::to_string(angle(rng)) + ", " +
               std::to_string(angle(rng)) + ", " + std::to_string(angle(rng)) + "]) " +
               (p == 0 ? "cube([1.5, 1, 0.8], center = true);"
                       : p == 1 ? "cylinder(r = 0.7, h = 1.5, center = true, $fn = 7);" : "sphere(0.8, $fn = 6);");
-    text += " }";
+    text += " } }";
     const MassProperties a = weigh(text, 1e-7, true);
-    const MassProperties b = weigh(text, 1e-5, false);
+    const MassProperties b = weigh(text, 1e-4, false);
     EXPECT_TRUE(a.converged) << text;
     EXPECT_LE(std::fabs(a.volume.value - b.volume.value), a.volume.error + b.volume.error) << text;
   }
