@@ -63,7 +63,8 @@ TEST(MassPlanar, DisjointRotatedBlocksAreExact) {
   EXPECT_LE(std::fabs(m.volume.value - v), 1e-6 * v);  // the sizes as printed, not as drawn
   const MassProperties rays = weigh(text, 1e-4, false);
   EXPECT_LE(std::fabs(m.volume.value - rays.volume.value), m.volume.error + rays.volume.error);
-  EXPECT_LT(m.rays * 10, rays.rays);
+  // At the same tolerance the rays alone cost far more.
+  EXPECT_LT(weigh(text, 1e-4, true).rays * 4, rays.rays);
 }
 
 // The closed-form faces and the rays alone agree, within their errors,
