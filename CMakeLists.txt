@@ -106,6 +106,8 @@ target_link_libraries(raycast_volume PRIVATE nlohmann_json::nlohmann_json ZLIB::
 file(GLOB RAYCAST_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/raycast/*.cpp)
 add_executable(raycast_cli ${RAYCAST_APP_SOURCES})
 set_target_properties(raycast_cli PROPERTIES OUTPUT_NAME raycast)
+# src/ for core/edit_distance.hpp (the nearest flag to a misspelt one).
+target_include_directories(raycast_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(raycast_cli PRIVATE raycast raycast_options fmt::fmt nlohmann_json::nlohmann_json
                                           Threads::Threads ${CMAKE_DL_LIBS})
 # SDL2's headers only: `raycast view` opens the library itself when it needs
@@ -114,6 +116,26 @@ target_include_directories(raycast_cli SYSTEM PRIVATE $<TARGET_PROPERTY:SDL2::SD
 if(TARGET CLI11::CLI11)
   target_link_libraries(raycast_cli PRIVATE CLI11::CLI11)
 endif()
+
+# Man pages (raycast.1, raycast-COMMAND.1) and bash/zsh completions, written
+# by the built CLI from the option tables --help prints (apps/raycast/cli_docs.cpp),
+# installed into share/man/man1, share/bash-completion/completions and
+# share/zsh/site-functions.
+set(RAYCAST_SHARE_DIR ${PROJECT_BINARY_DIR}/share)
+add_custom_command(
+  OUTPUT ${RAYCAST_SHARE_DIR}/man/man1/raycast.1 ${RAYCAST_SHARE_DIR}/bash-completion/completions/raycast
+         ${RAYCAST_SHARE_DIR}/zsh/site-functions/_raycast
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${RAYCAST_SHARE_DIR}/man/man1
+  COMMAND raycast_cli --man-pages ${RAYCAST_SHARE_DIR}/man/man1
+  COMMAND raycast_cli --completions ${RAYCAST_SHARE_DIR}
+  DEPENDS raycast_cli
+  COMMENT "Writing the man pages and shell completions" VERBATIM)
+add_custom_target(raycast_docs ALL DEPENDS ${RAYCAST_SHARE_DIR}/man/man1/raycast.1)
+include(GNUInstallDirs)
+install(DIRECTORY ${RAYCAST_SHARE_DIR}/man/man1/ DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${RAYCAST_SHARE_DIR}/bash-completion/completions/raycast
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+install(FILES ${RAYCAST_SHARE_DIR}/zsh/site-functions/_raycast DESTINATION ${CMAKE_INSTALL_DATADIR}/zsh/site-functions)
 
 add_executable(embed_example examples/embed/embed.cpp)
 target_link_libraries(embed_example PRIVATE raycast::raycast)
@@ -141,6 +163,14 @@ if(RAYCAST_BUILD_TESTS)
                                         --root ${PROJECT_SOURCE_DIR})
   add_test(NAME layers.refuses_an_upward_include
            COMMAND ${PROJECT_SOURCE_DIR}/tests/layers/upward_include_test.sh ${PROJECT_SOURCE_DIR})
+  # The command line's manners (issue 28): every man page renders without a
+  # warning, bash completes commands and flags, a progress bar on a terminal only.
+  add_dependencies(raycast_tests raycast_docs)
+  add_test(NAME cli.man_pages COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/man_pages_test.sh ${RAYCAST_SHARE_DIR}/man/man1)
+  add_test(NAME cli.bash_completion
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/completion_test.sh ${RAYCAST_SHARE_DIR} $<TARGET_FILE:raycast_cli>)
+  add_test(NAME cli.progress_bar
+           COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/progress_test.sh $<TARGET_FILE:raycast_cli> ${PROJECT_SOURCE_DIR})
   add_test(NAME install.find_package
            COMMAND ${PROJECT_SOURCE_DIR}/tests/install/find_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                    "${CMAKE_CXX_FLAGS}")

@@ -12,7 +12,8 @@ packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nl
           libsdl2-dev xvfb xauth x11-apps xdotool
           openscad
           zlib1g-dev libtinyxml2-dev  # raycast maze: Tiled maps
-          libgdal-dev)                # raycast terrain: GeoTIFF and SRTM height maps
+          libgdal-dev                 # raycast terrain: GeoTIFF and SRTM height maps
+          man-db bash-completion zsh bsdutils)  # tests of the man pages, completions, progress bar (script)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

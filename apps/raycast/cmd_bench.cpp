@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <raycast/render.hpp>
 #include <thread>
 
 #include "cli.hpp"
+#include "progress.hpp"
 
 namespace raycast::cli {
 
@@ -18,7 +20,7 @@ struct BenchOptions {
   std::string scene;
   std::string size = "1024x1024";
   int threads = 0, repeat = 3, max_depth = 5;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -51,7 +53,13 @@ void run_bench(const BenchOptions& opt) {
   std::vector<double> cast_s;
   size_t hit_count = 0;
   tbb::task_arena arena(threads);
+  // Casts and frames as the bar's two halves (a bar on a terminal only: its
+  // thread wakes ten times a second, next to nothing against the timings).
+  std::optional<ProgressBar> bar;
+  bar.emplace("bench", ProgressBar::wanted(opt.quiet || opt.json));
+  const double steps = 2.0 * opt.repeat;
   for (int i = 0; i < opt.repeat; ++i) {
+    bar->set(i / steps);
     if (g_interrupted) throw Error("interrupted");
     const auto start = std::chrono::steady_clock::now();
     arena.execute([&] { scene.first_hits(rays, hits); });
@@ -70,11 +78,14 @@ void run_bench(const BenchOptions& opt) {
   std::vector<double> frame_s;
   uint64_t frame_rays = 0;
   for (int i = 0; i < opt.repeat; ++i) {
+    if (bar->enabled())
+      ro.progress = [&bar, i, steps, repeat = opt.repeat](double f) { bar->set((repeat + i + f) / steps); };
     const RenderResult r = render(scene, ro);
     frame_s.push_back(r.seconds);
     frame_rays = r.rays;
   }
 
+  bar.reset();
   const SceneStats stats = scene.stats();
   const double cast = median(cast_s), frame = median(frame_s);
   const double mrays = static_cast<double>(rays.size()) / cast / 1e6;
@@ -116,6 +127,7 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--repeat", opt->repeat, "Runs of each part; the median is reported (default 3)");
   cmd->add_option("--max-depth", opt->max_depth, "Reflection/refraction depth of the frame (default 5)");
   cmd->add_flag("--json", opt->json, "Print JSON");
+  cmd->add_flag("--quiet", opt->quiet, "No progress bar");
   cmd->callback([opt] { run_bench(*opt); });
 }
 

@@ -8,6 +8,7 @@
 #include <raycast/edges.hpp>
 
 #include "cli.hpp"
+#include "cli_errors.hpp"
 
 namespace raycast::cli {
 
@@ -130,6 +131,10 @@ void add_edges_command(CLI::App& app) {
   cmd->add_option("--max-size", opt->max_size, "Largest width or height accepted (default 16384)");
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--json", opt->json, "Print a JSON summary");
+  // Choices: words in --help, checked before the command runs (cli_errors.hpp).
+  choices(cmd->get_option("--projection"), {"perspective", "ortho"});
+  choices(cmd->get_option("--hidden"), {"none", "dashed"});
+  choices(cmd->get_option("--method"), {"coherent", "per-pixel"});
   cmd->callback([opt] { run_edges(*opt); });
 }
 

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <raycast/mass.hpp>
 
 #include "cli.hpp"
+#include "progress.hpp"
 
 namespace raycast::cli {
 
@@ -49,11 +51,12 @@ void run_mass(const MassCliOptions& opt) {
   mo.max_seconds = opt.max_seconds;
   mo.max_rays = static_cast<uint64_t>(opt.max_rays);
   mo.cancel = &g_interrupted;
-  const bool bar = !opt.quiet && !opt.json && isatty(2);
-  if (bar) mo.progress = [](double f) { fmt::print(stderr, "\rweighing... {:3.0f}%", f * 100); };
   const Scene scene = load_scene(opt.scene);
+  std::optional<ProgressBar> bar;
+  bar.emplace("mass", ProgressBar::wanted(opt.quiet || opt.json));
+  mo.progress = bar->callback();
   const MassProperties m = mass_properties(scene, mo);
-  if (bar) fmt::print(stderr, "\r{:<20}\r", "");
+  bar.reset();
   print_mass(m, opt.json);
   if (m.adaptive && !m.converged) {
     const std::string what = fmt::format(

@@ -11,6 +11,8 @@
 #include <raycast/render.hpp>
 
 #include "cli.hpp"
+#include "cli_errors.hpp"
+#include "progress.hpp"
 
 namespace raycast::cli {
 
@@ -68,14 +70,11 @@ void run_render(const RenderCliOptions& opt) {
   const double load_s = std::chrono::duration<double>(Clock::now() - load_start).count();
   ro.camera = choose_camera(scene, static_cast<double>(ro.width) / ro.height, camera_flags);
 
-  const bool progress_bar = !opt.quiet && !opt.json && isatty(2);
-  if (progress_bar)
-    ro.progress = [](double f) {
-      const int filled = static_cast<int>(f * 40);
-      fmt::print(stderr, "\r[{:<40}] {:3.0f}%", std::string(filled, '#'), f * 100);
-    };
+  std::optional<ProgressBar> bar;
+  bar.emplace("render", ProgressBar::wanted(opt.quiet || opt.json));
+  ro.progress = bar->callback();
   const RenderResult result = render(scene, ro);
-  if (progress_bar) fmt::print(stderr, "\r{:<50}\r", "");
+  bar.reset();
 
   const std::string output = opt.output.empty() ? default_output(opt.scene, ".png", "out.png") : opt.output;
   const auto write_start = Clock::now();
@@ -129,6 +128,10 @@ void add_render_command(CLI::App& app) {
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--json", opt->json, "Print a JSON summary");
   cmd->add_flag("--quiet", opt->quiet, "No progress bar");
+  // Choices: words in --help, checked before the command runs (cli_errors.hpp).
+  choices(cmd->get_option("--projection"), {"perspective", "ortho"});
+  choices(cmd->get_option("--shadows"), {"on", "off"});
+  choices(cmd->get_option("--aa"), {"none", "grid", "jitter", "adaptive"});
   cmd->callback([opt] { run_render(*opt); });
 }
 

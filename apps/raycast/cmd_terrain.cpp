@@ -18,6 +18,8 @@
 #include <set>
 
 #include "cli.hpp"
+#include "cli_errors.hpp"
+#include "progress.hpp"
 #include "sdl_library.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -392,7 +394,12 @@ void run_terrain(const TerrainCliOptions& opt) {
     return;
   }
 
+  // A bar for exact mode (Voxel Space takes milliseconds).
+  std::optional<ProgressBar> bar;
+  bar.emplace("terrain", ro.method == TerrainMethod::kExact && ProgressBar::wanted(opt.quiet || opt.json));
+  ro.progress = bar->callback();
   const TerrainFrame frame = terrain.render(cam, ro);
+  bar.reset();
   const std::string output =
       opt.output.empty()
           ? (opt.generate != 0 ? "terrain.png" : default_output(opt.map, ".png", "terrain.png"))
@@ -470,6 +477,11 @@ void add_terrain_command(CLI::App& app) {
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--quiet", opt->quiet, "No warnings on stderr");
   cmd->add_flag("--strict,--hardwarnings", opt->strict, "Warnings (nodata filled, flags ignored) are errors");
+  // Choices: words in --help, checked before the command runs (cli_errors.hpp).
+  choices(cmd->get_option("--outside"), {"void", "clamp", "wrap"});
+  choices(cmd->get_option("--fog"), {"on", "off"});
+  choices(cmd->get_option("--shadows"), {"on", "off"});
+  choices(cmd->get_option("--mipmaps"), {"on", "off"});
   cmd->callback([opt, cmd] {
     opt->cell_given = cmd->count("--cell") > 0;
     opt->scale_given = cmd->count("--height-scale") > 0;

@@ -14,6 +14,7 @@
 #include <raycast/render.hpp>
 
 #include "cli.hpp"
+#include "cli_errors.hpp"
 #include "sdl_library.hpp"
 #include "view_worker.hpp"
 
@@ -494,6 +495,8 @@ void add_view_command(CLI::App& app) {
   cmd->add_flag("--orbit", opt->orbit, "Benchmark: turn once about the model's centre in --frames frames");
   cmd->add_flag("--still", opt->still, "Benchmark: time each refinement level of a view at rest, then exit");
   cmd->add_flag("--json", opt->json, "Benchmark: print the figures as JSON");
+  // Choices: words in --help, checked before the command runs (cli_errors.hpp).
+  choices(cmd->get_option("--projection"), {"perspective", "ortho"});
   cmd->callback([opt] { run_view(*opt); });
 }
 

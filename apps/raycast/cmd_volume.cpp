@@ -10,6 +10,8 @@
 #include <raycast/volume.hpp>
 
 #include "cli.hpp"
+#include "cli_errors.hpp"
+#include "progress.hpp"
 
 namespace raycast::cli {
 
@@ -328,7 +330,11 @@ void run_volume(const VolumeCliOptions& opt) {
     fmt::print("{}\n", j.dump(2));
     return;
   }
+  std::optional<ProgressBar> bar;
+  bar.emplace("volume", ProgressBar::wanted(opt.quiet || opt.json));
+  ro2.progress = bar->callback();
   const RenderResult r = renderer.render(ro2);
+  bar.reset();
   if (grey_mode(mode)) {
     write_grey(out, r.width, r.height, r.values, window, level);
   } else {
@@ -408,6 +414,14 @@ void add_volume_command(CLI::App& app) {
   cmd->add_flag("--verbose", opt->verbose, "Say more");
   cmd->add_flag("--quiet", opt->quiet, "Say less");
   cmd->add_flag("--strict,--hardwarnings", opt->strict, "Every warning is an error");
+  // Choices: words in --help, checked before the command runs (cli_errors.hpp).
+  choices(cmd->get_option("--mode"), {"composite", "shaded", "mip", "minip", "average", "iso"});
+  choices(cmd->get_option("--raw-type"),
+          {"uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64"});
+  choices(cmd->get_option("--raw-endian"), {"little", "big"});
+  choices(cmd->get_option("--view"), {"x", "y", "z"});
+  choices(cmd->get_option("--save-type"), {"float32", "int16", "uint16"});
+  choices(cmd->get_option("--projection"), {"perspective", "ortho"});
   cmd->callback([opt] { run_volume(*opt); });
 }
 

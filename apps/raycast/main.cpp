@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "cli_errors.hpp"
 #include "raycast/render.hpp"
 
 namespace raycast::cli {
@@ -184,9 +185,11 @@ Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags
 int main(int argc, char** argv) {
   using namespace raycast;
   cli::tune_allocator();
+  const std::string version = "raycast 0.1.0";
   CLI::App app{"raycast: CSG ray casting for solid modeling (after Roth, 1982)", "raycast"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "raycast 0.1.0");
+  app.set_version_flag("--version", version);
+  app.get_formatter()->column_width(36);
   cli::add_query_command(app);
   cli::add_info_command(app);
   cli::add_render_command(app);
@@ -205,28 +208,51 @@ int main(int argc, char** argv) {
   const std::map<std::string, Facets> facets{
       {"auto", Facets::kAuto}, {"exact", Facets::kExact}, {"openscad", Facets::kOpenscad}};
   for (CLI::App* sub : app.get_subcommands({}))
-    sub->add_option("--facets", cli::g_facets,
-                    fmt::format("round primitives: exact (always round), openscad (faceted as OpenSCAD "
-                                "meshes them), auto (round unless an explicit $fn of 3..{} asks for a "
-                                "polygon)",
-                                kMaxAutoFacets))
-        ->transform(CLI::CheckedTransformer(facets, CLI::ignore_case))
-        ->default_str("auto");
+    cli::choices(sub->add_option("--facets", cli::g_facets,
+                                 fmt::format("round primitives: exact (always round), openscad (faceted as "
+                                             "OpenSCAD meshes them), auto (round unless an explicit $fn of "
+                                             "3..{} asks for a polygon; the default)",
+                                             kMaxAutoFacets))
+                     ->transform(CLI::CheckedTransformer(facets, CLI::ignore_case).description("")),
+                 {"exact", "openscad", "auto"}, true);
+  cli::prepare_options(app);
+  // The build writes the man pages and the completions from these tables
+  // (hidden: not in --help; docs/cli.md).
+  if (argc == 3 && (std::string(argv[1]) == "--man-pages" || std::string(argv[1]) == "--completions")) {
+    try {
+      if (std::string(argv[1]) == "--man-pages")
+        cli::write_man_pages(app, argv[2], version);
+      else
+        cli::write_completions(app, argv[2]);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "raycast: error: {}\n", e.what());
+      return 1;
+    }
+    return 0;
+  }
   struct sigaction action {};
   action.sa_handler = cli::on_signal;
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  // The subcommand chosen, for "raycast: error: SUBCOMMAND: ..." on a usage error.
+  std::string command;
+  auto usage_error = [&](const std::string& message) {
+    const bool named = !command.empty() && message.rfind(command + ": ", 0) == 0;
+    fmt::print(stderr, "raycast: error: {}{}\n", command.empty() || named ? "" : command + ": ", message);
+    return 2;
+  };
   try {
+    cli::check_arguments(app, argc, argv, command);
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
+    const std::string message = cli::describe_parse_error(app, command, e);
+    command.clear();  // named already
+    return usage_error(message);
   } catch (const cli::UsageError& e) {
-    fmt::print(stderr, "raycast: error: {}\n", e.what());
-    return 2;
+    return usage_error(e.what());
   } catch (const Error& e) {
     if (cli::g_interrupted) {
       fmt::print(stderr, "raycast: interrupted\n");

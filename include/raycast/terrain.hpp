@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,9 @@ struct TerrainRenderOptions {
   bool mipmaps = true;      ///< Voxel Space samples height and colour mip levels matched to the step
   bool want_depth = false;  ///< fill TerrainFrame::depth
   int threads = 0;          ///< 0: all cores
+  /// Exact mode: when set, called with the fraction of rows done, from the
+  /// worker threads (the CLI's progress bar stores it in an atomic).
+  std::function<void(double)> progress;
 };
 
 /// A rendered frame: sRGB colour, and depth along each pixel's ray (+inf for sky).

@@ -132,6 +132,9 @@ struct RenderOptions {
   /// Only the inside of this solid is rendered (nullptr: everything).
   const Scene* clip = nullptr;
   const std::atomic<bool>* cancel = nullptr;
+  /// When set, called with the fraction done after each tile, from the
+  /// worker threads (the CLI's progress bar stores it in an atomic).
+  std::function<void(double)> progress;
 };
 
 struct RenderResult {

@@ -205,7 +205,7 @@ MeshData read_ascii_stl(std::string_view bytes, const std::string& file, const M
 MeshData read_stl(std::string_view bytes, const std::string& file, const MeshLimits& limits) {
   if (bytes.size() >= 84 && 84 + 50 * uint64_t{le32(bytes.data() + 80)} == bytes.size())
     return read_binary_stl(bytes, file, limits);
-  size_t start = 0;
+  size_t start = text::bom_length(bytes);
   while (start < bytes.size() && (is_blank(bytes[start]) || bytes[start] == '\n')) ++start;
   const bool solid = bytes.size() - start >= 5 && iequals(bytes.substr(start, 5), "solid") &&
                      (bytes.size() - start == 5 || is_blank(bytes[start + 5]) || bytes[start + 5] == '\n');

@@ -12,6 +12,8 @@
 #include <optional>
 #include <system_error>
 
+#include "io/text_cursor.hpp"
+
 namespace raycast {
 namespace {
 
@@ -24,7 +26,7 @@ bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' |
 class Parser {
  public:
   Parser(std::string_view text, const std::string& file, const NffLimits& limits)
-      : s_(text), file_(file), limits_(limits) {}
+      : s_(text), file_(file), limits_(limits), pos_(text::bom_length(text)), line_start_(pos_) {}
 
   NffScene parse() {
     if (s_.size() > limits_.max_bytes)
@@ -402,9 +404,9 @@ class Parser {
   std::string_view s_;
   const std::string& file_;
   NffLimits limits_;
-  size_t pos_ = 0;
+  size_t pos_;  // after a byte-order mark
   uint64_t line_ = 1;
-  size_t line_start_ = 0;
+  size_t line_start_;
   size_t entity_start_ = 0;
   size_t last_pos_ = 0;  // where the last number started, for range errors
   uint64_t objects_ = 0;

@@ -14,6 +14,8 @@
 #include <system_error>
 #include <utility>
 
+#include "io/text_cursor.hpp"
+
 namespace raycast::scad {
 
 bool Value::is_number_vector(std::size_t n) const {
@@ -131,7 +133,8 @@ bool is_keyword(const Token& t) {
 // in front of it.
 class Lexer {
  public:
-  explicit Lexer(std::string_view src) : src_(src) {}
+  // A UTF-8 byte-order mark is skipped; columns count from after it.
+  explicit Lexer(std::string_view src) : src_(src), pos_(text::bom_length(src)), line_start_(pos_) {}
 
   // Lexes the next token into `t`, reusing its storage.
   void next(Token& t) {
@@ -385,8 +388,8 @@ class Lexer {
   }
 
   std::string_view src_;
-  std::size_t pos_ = 0;
-  std::size_t line_start_ = 0;
+  std::size_t pos_;
+  std::size_t line_start_;
   std::int64_t line_ = 1;
 };
 

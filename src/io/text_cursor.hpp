@@ -23,6 +23,13 @@ namespace raycast::text {
 
 inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
+/// The length of a UTF-8 byte-order mark at the start of `text` (3 or 0).
+/// Windows editors write one; every text reader skips it, and counts columns
+/// from after it, so that 1:1 is the first character a user sees.
+inline size_t bom_length(std::string_view text) {
+  return text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
+}
+
 inline char lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
 
 /// ASCII case-insensitive equality.
@@ -75,7 +82,12 @@ struct Token {
 class TextCursor {
  public:
   TextCursor(std::string_view text, const std::string& file, char comment, bool continuation)
-      : s_(text), file_(file), comment_(comment), continuation_(continuation) {}
+      : s_(text),
+        file_(file),
+        comment_(comment),
+        continuation_(continuation),
+        pos_(bom_length(text)),
+        line_start_(pos_) {}
 
   // Skips blanks, a comment and `\`-newline continuations; stops at '\n' or the end.
   void skip_blanks() {
@@ -210,9 +222,9 @@ class TextCursor {
   const std::string& file_;
   char comment_;
   bool continuation_;
-  size_t pos_ = 0;
+  size_t pos_;  // after a byte-order mark
   int line_ = 1;
-  size_t line_start_ = 0;
+  size_t line_start_;
 };
 
 }  // namespace raycast::text

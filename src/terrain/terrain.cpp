@@ -293,6 +293,7 @@ void Terrain::render(const TerrainCamera& camera, const TerrainRenderOptions& o,
   const Basis b = camera_basis(camera, o.height);
   const Vec3 sun = terrain::sun_direction(o.sun_azimuth_deg, o.sun_elevation_deg);
   std::atomic<uint64_t> shadow_rays{0}, visits{0};
+  std::atomic<size_t> rows_done{0};
   const auto start = std::chrono::steady_clock::now();
   in_arena([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, o.height), [&](const tbb::blocked_range<int>& rows) {
@@ -322,6 +323,8 @@ void Terrain::render(const TerrainCamera& camera, const TerrainRenderOptions& o,
       }
       shadow_rays += shadows;
       visits += steps;
+      if (o.progress)
+        o.progress(static_cast<double>(rows_done.fetch_add(rows.size()) + rows.size()) / o.height);
     });
   });
   frame.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

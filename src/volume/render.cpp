@@ -773,9 +773,13 @@ RenderResult Renderer::render(const RenderOptions& opt) const {
     total_samples += samples;
   };
   const int ntiles = tiles_x * tiles_y;
+  std::atomic<int> tiles_done{0};
   auto body = [&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, ntiles, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int t = r.begin(); t != r.end(); ++t) run_tile(t);
+      for (int t = r.begin(); t != r.end(); ++t) {
+        run_tile(t);
+        if (opt.progress) opt.progress(static_cast<double>(tiles_done.fetch_add(1) + 1) / ntiles);
+      }
     });
   };
   if (opt.threads > 0) {
