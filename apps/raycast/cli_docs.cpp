@@ -263,7 +263,11 @@ std::string zsh_completion(const CLI::App& app) {
       }();
       for (const std::string& n : names) {
         const std::string eq = takes_value(o) && n.rfind("--", 0) == 0 ? "=" : "";
-        out += "        " + sh_quote((repeat ? "*" : "") + n + eq + desc) + " \\\n";
+        std::string spec = repeat ? "*" : "";
+        spec += n;
+        spec += eq;
+        spec += desc;
+        out += "        " + sh_quote(spec) + " \\\n";
       }
     }
     const auto types = kInputTypes.find(c->get_name());

@@ -14,8 +14,10 @@ int damerau_levenshtein(std::string_view a, std::string_view b) {
   const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
   const int inf = n + m;
   const int w = m + 2;
-  std::vector<int> d(static_cast<size_t>((n + 2) * w));
-  auto at = [&](int i, int j) -> int& { return d[static_cast<size_t>((i + 1) * w + (j + 1))]; };
+  std::vector<int> d(static_cast<size_t>(n + 2) * static_cast<size_t>(w));
+  auto at = [&](int i, int j) -> int& {
+    return d[static_cast<size_t>(i + 1) * static_cast<size_t>(w) + static_cast<size_t>(j + 1)];
+  };
   at(-1, -1) = inf;
   for (int i = 0; i <= n; ++i) at(i, -1) = inf, at(i, 0) = i;
   for (int j = 0; j <= m; ++j) at(-1, j) = inf, at(0, j) = j;

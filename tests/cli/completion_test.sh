@@ -4,7 +4,7 @@
 # file types, and every command's flags against its --help.
 #   tests/cli/completion_test.sh BUILD/share BUILD/raycast
 set -uo pipefail
-share=$1
+share=$(cd "$1" && pwd)
 here=$(cd "$(dirname "$0")" && pwd)
 raycast=$(cd "$(dirname "$2")" && pwd)/$(basename "$2")
 export LC_ALL=C
