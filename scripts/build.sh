@@ -14,7 +14,8 @@ packages=(build-essential cmake pkg-config libfmt-dev libtbb-dev libcli11-dev nl
           zlib1g-dev libtinyxml2-dev  # raycast maze: Tiled maps
           libgdal-dev                 # raycast terrain: GeoTIFF and SRTM height maps
           libopenexr-dev              # OpenEXR outputs (depth, normals, ids, AOVs)
-          libgdcm-dev)                # raycast volume: DICOM series
+          libgdcm-dev                 # raycast volume: DICOM series
+          man-db bash-completion zsh bsdutils)  # tests of the man pages, completions, progress bar (script)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
