@@ -139,7 +139,7 @@ std::shared_ptr<const VoxelSpace> Terrain::Impl::voxel_space(const TerrainRender
       colors[static_cast<size_t>(k) * f.nx + i] = terrain::to_rgba8(l);
     }
   });
-  voxel = std::make_shared<const VoxelSpace>(field, colors);
+  voxel = std::make_shared<const VoxelSpace>(field, colors, o.outside);
   voxel_key = key;
   return voxel;
 }

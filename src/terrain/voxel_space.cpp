@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "io/image.hpp"
 #include "terrain/shading.hpp"
@@ -36,68 +39,96 @@ uint32_t lerp_rgba(uint32_t a, uint32_t b, uint32_t w) {  // w in [0, 256]
   return s.get();
 }
 
-// A level's bilinear cell at level coordinates (ul, vl): corner indices and weights.
+constexpr int kLanes = 8;  // columns marched together, all at the same distance z
+
+// A level's bilinear cell at level coordinates (ul, vl): the index of its
+// lower-left corner (the others follow from the padding) and the weights.
 template <TerrainOutside M>
-struct Bilinear {
-  int i0 = 0, i1 = 0, k0 = 0, k1 = 0;
-  float fu = 0, fv = 0;
-  Bilinear() = default;
-  Bilinear(const VoxelSpace::Level& lv, double ul, double vl) {
-    if constexpr (M == TerrainOutside::kWrap) {
-      const double fi = std::floor(ul), fk = std::floor(vl);
-      fu = static_cast<float>(ul - fi);
-      fv = static_cast<float>(vl - fk);
-      i0 = static_cast<int>(fi), k0 = static_cast<int>(fk);
-      // ul, vl come from a coordinate already wrapped into the map: one period at most off.
-      i0 = i0 < 0 ? i0 + lv.w : (i0 >= lv.w ? i0 - lv.w : i0);
-      k0 = k0 < 0 ? k0 + lv.h : (k0 >= lv.h ? k0 - lv.h : k0);
-      i1 = i0 + 1 == lv.w ? 0 : i0 + 1;
-      k1 = k0 + 1 == lv.h ? 0 : k0 + 1;
-    } else {
-      // Single precision is plenty within a level (2^24 texels a side).
-      const float u = std::clamp(static_cast<float>(ul), 0.0f, static_cast<float>(lv.w - 1));
-      const float v = std::clamp(static_cast<float>(vl), 0.0f, static_cast<float>(lv.h - 1));
-      i0 = std::min(static_cast<int>(u), lv.w - 1);
-      k0 = std::min(static_cast<int>(v), lv.h - 1);
-      fu = u - static_cast<float>(i0);
-      fv = v - static_cast<float>(k0);
-      i1 = std::min(i0 + 1, lv.w - 1);
-      k1 = std::min(k0 + 1, lv.h - 1);
-    }
+inline void bilinear_cell(const VoxelSpace::Level& lv, double ul, double vl, int& index, float& fu, float& fv) {
+  int i0 = 0, k0 = 0;
+  if constexpr (M == TerrainOutside::kWrap) {
+    const double fi = std::floor(ul), fk = std::floor(vl);
+    fu = static_cast<float>(ul - fi);
+    fv = static_cast<float>(vl - fk);
+    i0 = static_cast<int>(fi), k0 = static_cast<int>(fk);
+    // ul, vl come from a coordinate already wrapped into the map: one period at most off.
+    i0 = i0 < 0 ? i0 + lv.w : (i0 >= lv.w ? i0 - lv.w : i0);
+    k0 = k0 < 0 ? k0 + lv.h : (k0 >= lv.h ? k0 - lv.h : k0);
+  } else {
+    // Single precision is plenty within a level (2^24 texels a side).
+    // (min/max rather than std::clamp: the same values, without branches.)
+    const float u = std::min(std::max(static_cast<float>(ul), 0.0f), static_cast<float>(lv.w - 1));
+    const float v = std::min(std::max(static_cast<float>(vl), 0.0f), static_cast<float>(lv.h - 1));
+    i0 = static_cast<int>(u);  // u, v >= 0: truncation is the floor
+    k0 = static_cast<int>(v);
+    fu = u - static_cast<float>(i0);
+    fv = v - static_cast<float>(k0);
   }
-};
+  index = k0 * lv.stride + i0;
+}
+
+// lrint for the non-negative colour weights, inline: the rounding of the
+// current mode (to nearest, ties to even), as std::lrint, without its call.
+inline uint32_t round_weight(float w) {
+#if defined(__SSE2__)
+  return static_cast<uint32_t>(_mm_cvtss_si32(_mm_set_ss(w)));
+#else
+  return static_cast<uint32_t>(std::lrint(w));
+#endif
+}
+
+inline float bilinear_height(const float* h, int index, int stride, float fu, float fv) {
+  const float* p = h + index;
+  return (p[0] * (1 - fu) + p[1] * fu) * (1 - fv) + (p[stride] * (1 - fu) + p[stride + 1] * fu) * fv;
+}
+
+// A level's padded copy: heights and colours of w x h texels given by `at`.
+template <class At>
+VoxelSpace::Level padded_level(int w, int h, TerrainOutside outside, At&& at) {
+  VoxelSpace::Level lv;
+  lv.w = w;
+  lv.h = h;
+  lv.stride = w + 1;
+  const size_t n = static_cast<size_t>(lv.stride) * (h + 1);
+  lv.height.resize(n);
+  lv.color.resize(n);
+  const bool wrap = outside == TerrainOutside::kWrap;
+  tbb::parallel_for(0, h + 1, [&](int k) {
+    const int ks = k < h ? k : (wrap ? 0 : h - 1);
+    for (int i = 0; i <= w; ++i) {
+      const int is = i < w ? i : (wrap ? 0 : w - 1);
+      const auto [height, color] = at(is, ks);
+      lv.height[lv.index(i, k)] = height;
+      lv.color[lv.index(i, k)] = color;
+    }
+  });
+  return lv;
+}
 
 }  // namespace
 
-VoxelSpace::VoxelSpace(const HeightField& field, const std::vector<uint32_t>& colors) : field_(field) {
-  Level base;
-  base.w = field.nx;
-  base.h = field.ny;
-  base.t.resize(field.h.size());
-  for (size_t n = 0; n < field.h.size(); ++n) base.t[n] = {field.h[n], colors[n]};
-  levels_.push_back(std::move(base));
+VoxelSpace::VoxelSpace(const HeightField& field, const std::vector<uint32_t>& colors, TerrainOutside outside)
+    : field_(field) {
+  levels_.push_back(padded_level(field.nx, field.ny, outside, [&](int i, int k) {
+    const size_t n = static_cast<size_t>(k) * field.nx + i;
+    return std::pair{field.h[n], colors[n]};
+  }));
   // Each level the mean of 2x2 of the one below (colours in linear light);
   // texel (i, k) of level l stands at level-0 lattice point 2^l·(i, k) + (2^l − 1)/2.
   while (levels_.back().w > 1 || levels_.back().h > 1) {
     const Level& prev = levels_.back();
-    Level next;
-    next.w = (prev.w + 1) / 2;
-    next.h = (prev.h + 1) / 2;
-    next.t.resize(static_cast<size_t>(next.w) * next.h);
-    tbb::parallel_for(0, next.h, [&](int k) {
-      for (int i = 0; i < next.w; ++i) {
-        float h = 0, r = 0, g = 0, b = 0;
-        for (int dk = 0; dk < 2; ++dk)
-          for (int di = 0; di < 2; ++di) {
-            const Texel& t = prev.at(std::min(2 * i + di, prev.w - 1), std::min(2 * k + dk, prev.h - 1));
-            h += t.h;
-            r += srgb_to_linear(static_cast<float>(t.rgba & 0xFF) / 255.0f);
-            g += srgb_to_linear(static_cast<float>((t.rgba >> 8) & 0xFF) / 255.0f);
-            b += srgb_to_linear(static_cast<float>((t.rgba >> 16) & 0xFF) / 255.0f);
-          }
-        next.t[static_cast<size_t>(k) * next.w + i] = {
-            h / 4, pack_rgba(linear_to_srgb8(r / 4), linear_to_srgb8(g / 4), linear_to_srgb8(b / 4))};
-      }
+    Level next = padded_level((prev.w + 1) / 2, (prev.h + 1) / 2, outside, [&](int i, int k) {
+      float h = 0, r = 0, g = 0, b = 0;
+      for (int dk = 0; dk < 2; ++dk)
+        for (int di = 0; di < 2; ++di) {
+          const size_t at = prev.index(std::min(2 * i + di, prev.w - 1), std::min(2 * k + dk, prev.h - 1));
+          const uint32_t c = prev.color[at];
+          h += prev.height[at];
+          r += srgb_to_linear(static_cast<float>(c & 0xFF) / 255.0f);
+          g += srgb_to_linear(static_cast<float>((c >> 8) & 0xFF) / 255.0f);
+          b += srgb_to_linear(static_cast<float>((c >> 16) & 0xFF) / 255.0f);
+        }
+      return std::pair{h / 4, pack_rgba(linear_to_srgb8(r / 4), linear_to_srgb8(g / 4), linear_to_srgb8(b / 4))};
     });
     levels_.push_back(std::move(next));
   }
@@ -110,8 +141,8 @@ void VoxelSpace::render(const TerrainCamera& camera, const TerrainRenderOptions&
   auto run = [&](auto mode, auto with_depth, auto mip) {
     constexpr TerrainOutside kM = decltype(mode)::value;
     constexpr bool kD = decltype(with_depth)::value, kMip = decltype(mip)::value;
-    // Blocks of adjacent columns, so a thread's writes down the columns share cache lines.
-    // Blocks of 32 adjacent columns (two cache lines of a row), one task each.
+    // Blocks of 32 adjacent columns (two cache lines of a row), one task each,
+    // so a thread's writes down the columns share cache lines.
     const int blocks = (options.width + 31) / 32;
     tbb::parallel_for(0, blocks, [&](int b) {
       render_columns<kM, kD, kMip>(camera, options, far, rgba, depth, 32 * b, std::min(options.width, 32 * b + 32));
@@ -142,6 +173,13 @@ void VoxelSpace::render(const TerrainCamera& camera, const TerrainRenderOptions&
     with_mip(std::false_type{});
 }
 
+// kLanes adjacent columns are marched together: the distance z, its step,
+// the mip levels and their blend depend on z alone, so they are computed once
+// for the lanes, and the lanes' independent height fetches overlap (the
+// march is bound by their latency, not by arithmetic). The lanes' loops have
+// a fixed length and no branches, for the compiler to vectorise; a lane
+// whose column is off the map at this z (void), past its far distance, or
+// past the block's last column projects below the frame and draws nothing.
 template <TerrainOutside M, bool kDepth, bool kMip>
 void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRenderOptions& options, double far,
                                 uint32_t* rgba, float* depth, int c0, int c1) const {
@@ -168,147 +206,202 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
   }
   const double fog_from = options.fog ? 0.5 * far : std::numeric_limits<double>::infinity();
   const double map_x = umax * fd.cell_x, map_y = vmax * fd.cell_y;
+  const double row_limit = height;  // a projected row at or past it is below the frame
   constexpr int kBlock = 64;
   int ybufs[kBlock];
   double horizons[kBlock], sky_scale[kBlock];
 
-  for (int c = c0; c < c1; ++c) {
-    const double xc = c + 0.5 - 0.5 * width;
-    const double dir_x = fx + rx * xc / f, dir_y = fy + ry * xc / f;
-    const double horizon = base_horizon - xc * tan_roll;
-    const double hlen2 = 1 + (xc / f) * (xc / f), hlen = std::sqrt(hlen2);
-    const double z_far = far / hlen;  // planar distance of the farthest sample
-    // From above every peak, nothing is drawn above the horizon.
-    const int stop_row = above_all ? std::clamp(static_cast<int>(std::ceil(horizon - 0.5)), 0, height) : 0;
-    int ybuf = height;  // rows [ybuf, height) are drawn
+  for (int g = c0; g < c1; g += kLanes) {
+    const int lanes = std::min(kLanes, c1 - g);
+    // Per lane: the column's ray (in lattice units per metre of z), horizon, the
+    // z range it samples, its y-buffer (rows [ybuf, height) are drawn).
+    alignas(64) double du[kLanes], dv[kLanes], horizon[kLanes], z_in[kLanes], z_end[kLanes];
+    double hlen[kLanes], hlen2[kLanes];
+    int ybuf[kLanes], stop_row[kLanes];
+    double z_first = std::numeric_limits<double>::infinity(), z_last = -1;
+    for (int l = 0; l < kLanes; ++l) {
+      const int c = g + std::min(l, lanes - 1);  // lanes past the block repeat its last column
+      const double xc = c + 0.5 - 0.5 * width;
+      const double dir_x = fx + rx * xc / f, dir_y = fy + ry * xc / f;
+      du[l] = dir_x;
+      dv[l] = dir_y;
+      horizon[l] = base_horizon - xc * tan_roll;
+      hlen2[l] = 1 + (xc / f) * (xc / f);
+      hlen[l] = std::sqrt(hlen2[l]);
+      // From above every peak, nothing is drawn above the horizon.
+      stop_row[l] = above_all ? std::clamp(static_cast<int>(std::ceil(horizon[l] - 0.5)), 0, height) : 0;
+      ybuf[l] = height;
+      z_in[l] = 0;
+      z_end[l] = far / hlen[l];  // planar distance of the farthest sample
+      if constexpr (M == TerrainOutside::kVoid) {
+        // The column's ray over the map's rectangle: it cannot come back once it has left.
+        auto slab = [&](double p, double d, double hi) {
+          if (d == 0) {
+            if (p < 0 || p > hi) z_end[l] = -1;
+            return;
+          }
+          double a = (0 - p) / d, b = (hi - p) / d;
+          if (a > b) std::swap(a, b);
+          z_in[l] = std::max(z_in[l], a);
+          z_end[l] = std::min(z_end[l], b);
+        };
+        slab(eye_x, dir_x, map_x);
+        slab(eye_y, dir_y, map_y);
+      }
+      if (l >= lanes) {
+        z_end[l] = -1, ybuf[l] = 0;  // nothing to draw
+        continue;
+      }
+      if (z_end[l] >= z_in[l]) z_first = std::min(z_first, z_in[l]), z_last = std::max(z_last, z_end[l]);
+    }
+    int open = 0;  // lanes whose column can still draw
+    for (int l = 0; l < kLanes; ++l) open += ybuf[l] > stop_row[l] ? 1 : 0;
     int level = 0;
     double z = step0, dz = step0 + lod * z;
-    double z_end = z_far;
-    if constexpr (M == TerrainOutside::kVoid) {
-      // The column's ray over the map's rectangle: it cannot come back once it has left.
-      double z_in = 0;
-      auto slab = [&](double p, double d, double hi) {
-        if (d == 0) {
-          if (p < 0 || p > hi) z_end = -1;
-          return;
-        }
-        double a = (0 - p) / d, b = (hi - p) / d;
-        if (a > b) std::swap(a, b);
-        z_in = std::max(z_in, a);
-        z_end = std::min(z_end, b);
-      };
-      slab(eye_x, dir_x, map_x);
-      slab(eye_y, dir_y, map_y);
-      while (z < z_in && z <= z_end) z += dz, dz = step0 + lod * z;  // the same samples as from inside
-    }
-    uint32_t* const column = rgba + c;
-    while (z <= z_end && ybuf > stop_row) {
-      const double fz = f / z;  // independent of the height: its latency hides behind the fetches
-      double u = (eye_x + z * dir_x) * inv_cx, v = (eye_y + z * dir_y) * inv_cy;
-      // (Void: the march is already cut to the map's rectangle; rounding at its edges is clamped.)
-      if constexpr (M == TerrainOutside::kWrap) {
-        u -= fd.nx * std::floor(u / fd.nx);
-        v -= fd.ny * std::floor(v / fd.ny);
-      }
-      // The height first: most samples are hidden, and only the visible need a colour.
+    while (z < z_first && z <= z_last) z += dz, dz = step0 + lod * z;  // the same samples as from inside
+    while (z <= z_last && open > 0) {
+      const double fz = f / z;
+      // The level whose texels match the larger of the step and a pixel's width,
+      // blended with the next over the upper half of the level's range only:
+      // continuous (no pop), and half the samples need one level.
       const Level* la = &levels_[0];
       const Level* lb = la;
       float frac = 0;
       double sa = 1;
       if constexpr (kMip) {
-        // The level whose texels match the larger of the step and a pixel's width.
         const double footprint = std::max(dz, z * inv_f) * inv_cell;
         while (footprint >= next_at[level]) ++level;
         sa = scale[level];
         la = &levels_[static_cast<size_t>(level)];
         if (level < top_level) {
-          // Blended with the next level over the upper half of the level's range only:
-          // continuous (no pop), and half the samples need one level.
           frac = static_cast<float>(std::clamp(2 * (footprint * sa - 1) - 1, 0.0, 1.0));
           lb = la + 1;
         }
       }
-      const Bilinear<M> ba(*la, u * sa - 0.5 + 0.5 * sa, v * sa - 0.5 + 0.5 * sa);
-      const Texel &a00 = la->at(ba.i0, ba.k0), &a10 = la->at(ba.i1, ba.k0), &a01 = la->at(ba.i0, ba.k1),
-                  &a11 = la->at(ba.i1, ba.k1);
-      float h = (a00.h * (1 - ba.fu) + a10.h * ba.fu) * (1 - ba.fv) + (a01.h * (1 - ba.fu) + a11.h * ba.fu) * ba.fv;
-      Bilinear<M> bb;
-      if (kMip && frac > 0) {
-        const double sb = 0.5 * sa;
-        bb = Bilinear<M>(*lb, u * sb - 0.5 + 0.5 * sb, v * sb - 0.5 + 0.5 * sb);
-        const float hb = (lb->at(bb.i0, bb.k0).h * (1 - bb.fu) + lb->at(bb.i1, bb.k0).h * bb.fu) * (1 - bb.fv) +
-                         (lb->at(bb.i0, bb.k1).h * (1 - bb.fu) + lb->at(bb.i1, bb.k1).h * bb.fu) * bb.fv;
-        h += (hb - h) * frac;
+      const bool two = kMip && frac > 0;
+      const double sb = 0.5 * sa;
+      // The lanes' lattice coordinates and cells (the height first: most
+      // samples are hidden, and only the visible need a colour).
+      alignas(64) double u[kLanes], v[kLanes];
+      alignas(64) float fua[kLanes], fva[kLanes], fub[kLanes], fvb[kLanes], h[kLanes];
+      alignas(64) int ia[kLanes], ib[kLanes], row[kLanes];
+      for (int l = 0; l < kLanes; ++l) {
+        u[l] = (eye_x + z * du[l]) * inv_cx;
+        v[l] = (eye_y + z * dv[l]) * inv_cy;
       }
-      // Row whose centre the projected height reaches; pixels with centres at or below it are terrain.
-      const double y = horizon + (eye_z - h) * fz;
-      const int row = y <= 0.5 ? 0 : (y >= height + 0.5 ? height : static_cast<int>(std::ceil(y - 0.5)));
-      if (row < ybuf) {
+      // (Void: the march is already cut to the map's rectangle; rounding at its edges is clamped.)
+      if constexpr (M == TerrainOutside::kWrap) {
+        for (int l = 0; l < kLanes; ++l) {
+          u[l] -= fd.nx * std::floor(u[l] / fd.nx);
+          v[l] -= fd.ny * std::floor(v[l] / fd.ny);
+        }
+      }
+      for (int l = 0; l < kLanes; ++l)
+        bilinear_cell<M>(*la, u[l] * sa - 0.5 + 0.5 * sa, v[l] * sa - 0.5 + 0.5 * sa, ia[l], fua[l], fva[l]);
+      const float* const ha = la->height.data();
+      for (int l = 0; l < kLanes; ++l) h[l] = bilinear_height(ha, ia[l], la->stride, fua[l], fva[l]);
+      if (two) {
+        for (int l = 0; l < kLanes; ++l)
+          bilinear_cell<M>(*lb, u[l] * sb - 0.5 + 0.5 * sb, v[l] * sb - 0.5 + 0.5 * sb, ib[l], fub[l], fvb[l]);
+        const float* const hb = lb->height.data();
+        for (int l = 0; l < kLanes; ++l) {
+          const float b = bilinear_height(hb, ib[l], lb->stride, fub[l], fvb[l]);
+          h[l] += (b - h[l]) * frac;
+        }
+      }
+      // Row whose centre the projected height reaches; pixels with centres at
+      // or below it are terrain: ceil(y − 0.5) within [0, height].
+      int visible = 0;
+      for (int l = 0; l < kLanes; ++l) {
+        const double y = horizon[l] + (eye_z - h[l]) * fz;
+        const double t = std::min(std::max(y, 0.5), row_limit + 0.5) - 0.5;
+        const int ti = static_cast<int>(t);
+        const bool active = z >= z_in[l] && z <= z_end[l];
+        row[l] = active ? ti + (static_cast<double>(ti) < t ? 1 : 0) : height;
+        visible |= (row[l] < ybuf[l] ? 1 : 0) << l;
+      }
+      for (; visible != 0; visible &= visible - 1) {
+        const int l = __builtin_ctz(static_cast<unsigned>(visible));
+        const int c = g + l;
         uint32_t color;
         if constexpr (kMip) {
           // Bilinear in each level, blended between the two: weights summing to 256.
           ColorSum sum;
           const float wa = 256.0f * (1 - frac);
-          const auto w_of = [](float w) { return static_cast<uint32_t>(std::lrint(w)); };  // w >= 0
+          const auto w_of = round_weight;
           const uint32_t ta = w_of(wa);
-          const uint32_t w00 = w_of(wa * (1 - ba.fu) * (1 - ba.fv)), w10 = w_of(wa * ba.fu * (1 - ba.fv)),
-                         w01 = w_of(wa * (1 - ba.fu) * ba.fv);
-          sum.add(a00.rgba, w00);
-          sum.add(a10.rgba, w10);
-          sum.add(a01.rgba, w01);
-          sum.add(a11.rgba, ta - std::min(ta, w00 + w10 + w01));
-          if (frac > 0) {
+          const float au = fua[l], av = fva[l];
+          const uint32_t w00 = w_of(wa * (1 - au) * (1 - av)), w10 = w_of(wa * au * (1 - av)),
+                         w01 = w_of(wa * (1 - au) * av);
+          const uint32_t* const pa = la->color.data() + ia[l];
+          sum.add(pa[0], w00);
+          sum.add(pa[1], w10);
+          sum.add(pa[la->stride], w01);
+          sum.add(pa[la->stride + 1], ta - std::min(ta, w00 + w10 + w01));
+          if (two) {
             const uint32_t tb = 256 - ta;
-            const float wb = static_cast<float>(tb);
-            const uint32_t v00 = w_of(wb * (1 - bb.fu) * (1 - bb.fv)), v10 = w_of(wb * bb.fu * (1 - bb.fv)),
-                           v01 = w_of(wb * (1 - bb.fu) * bb.fv);
-            sum.add(lb->at(bb.i0, bb.k0).rgba, v00);
-            sum.add(lb->at(bb.i1, bb.k0).rgba, v10);
-            sum.add(lb->at(bb.i0, bb.k1).rgba, v01);
-            sum.add(lb->at(bb.i1, bb.k1).rgba, tb - std::min(tb, v00 + v10 + v01));
+            const float wb = static_cast<float>(tb), bu = fub[l], bv = fvb[l];
+            const uint32_t v00 = w_of(wb * (1 - bu) * (1 - bv)), v10 = w_of(wb * bu * (1 - bv)),
+                           v01 = w_of(wb * (1 - bu) * bv);
+            const uint32_t* const pb = lb->color.data() + ib[l];
+            sum.add(pb[0], v00);
+            sum.add(pb[1], v10);
+            sum.add(pb[lb->stride], v01);
+            sum.add(pb[lb->stride + 1], tb - std::min(tb, v00 + v10 + v01));
           }
           color = sum.get();
         } else {
           // Nearest colour, as the original did.
-          color = la->at(ba.fu < 0.5f ? ba.i0 : ba.i1, ba.fv < 0.5f ? ba.k0 : ba.k1).rgba;
+          color = la->color[static_cast<size_t>(ia[l] + (fua[l] < 0.5f ? 0 : 1) + (fva[l] < 0.5f ? 0 : la->stride))];
         }
-        const double dist = z * hlen;
+        const double dist = z * hlen[l];
         if (dist > fog_from) {
           const float share = fog_share(dist, far);
-          if (share > 0) color = lerp_rgba(color, haze, static_cast<uint32_t>(std::lrint(share * 256.0f)));
+          if (share > 0) color = lerp_rgba(color, haze, round_weight(share * 256.0f));
         }
-        for (int r = row; r < ybuf; ++r) column[static_cast<size_t>(r) * width] = color;
+        uint32_t* const column = rgba + c;
+        for (int r = row[l]; r < ybuf[l]; ++r) column[static_cast<size_t>(r) * width] = color;
         if constexpr (kDepth) {
-          for (int r = row; r < ybuf; ++r) {
-            const double yr = (r + 0.5 - horizon) * inv_f;
-            depth[static_cast<size_t>(r) * width + c] = static_cast<float>(z * std::sqrt(hlen2 + yr * yr));
+          for (int r = row[l]; r < ybuf[l]; ++r) {
+            const double yr = (r + 0.5 - horizon[l]) * inv_f;
+            depth[static_cast<size_t>(r) * width + c] = static_cast<float>(z * std::sqrt(hlen2[l] + yr * yr));
           }
         }
-        ybuf = row;
+        if (ybuf[l] > stop_row[l] && row[l] <= stop_row[l]) --open;
+        ybuf[l] = row[l];
       }
       z += dz;
       dz = step0 + lod * z;
     }
-    ybufs[(c - c0) % kBlock] = ybuf;
-    horizons[(c - c0) % kBlock] = horizon - 0.5;
-    sky_scale[(c - c0) % kBlock] = kSkySteps / (f * hlen);
-    // The sky above what was drawn, a row at a time over the block (contiguous writes).
-    if ((c - c0) % kBlock == kBlock - 1 || c == c1 - 1) {
-      const int first = c - (c - c0) % kBlock, n = c - first + 1;
-      const int rows = *std::max_element(ybufs, ybufs + n);
-      const uint32_t* const sky_table = sky_.data();  // hoisted: the stores below could alias the vector
-      for (int r = 0; r < rows; ++r) {
-        uint32_t* const line = rgba + static_cast<size_t>(r) * width + first;
-        for (int k = 0; k < n; ++k) {
-          if (r >= ybufs[k]) continue;
-          // Elevation slope of the pixel's ray, in table steps.
-          const double e = (horizons[k] - r) * sky_scale[k];
-          const int index = e <= 0 ? 0 : static_cast<int>(std::min(e, static_cast<double>(kSkyMax * kSkySteps)));
-          line[k] = sky_table[index];
-          if constexpr (kDepth)
-            depth[static_cast<size_t>(r) * width + first + k] = std::numeric_limits<float>::infinity();
-        }
-      }
+    for (int l = 0; l < lanes; ++l) {
+      const int k = g + l - c0;
+      ybufs[k] = ybuf[l];
+      horizons[k] = horizon[l] - 0.5;
+      sky_scale[k] = kSkySteps / (f * hlen[l]);
+    }
+  }
+  // The sky above what was drawn, a row at a time over the block (contiguous
+  // writes): first the rows above every column's terrain, then those above some.
+  const int n = c1 - c0;
+  const int all_rows = *std::min_element(ybufs, ybufs + n), rows = *std::max_element(ybufs, ybufs + n);
+  const uint32_t* const sky_table = sky_.data();  // hoisted: the stores below could alias the vector
+  constexpr double kSkyTop = kSkyMax * kSkySteps;
+  // The table index of the elevation slope of pixel (r, k)'s ray: 0 at and below the horizon.
+  const auto sky_index = [&](int r, int k) {
+    return static_cast<int>(std::min(std::max((horizons[k] - r) * sky_scale[k], 0.0), kSkyTop));
+  };
+  for (int r = 0; r < all_rows; ++r) {
+    uint32_t* const line = rgba + static_cast<size_t>(r) * width + c0;
+    for (int k = 0; k < n; ++k) line[k] = sky_table[sky_index(r, k)];
+    if constexpr (kDepth)
+      std::fill_n(depth + static_cast<size_t>(r) * width + c0, n, std::numeric_limits<float>::infinity());
+  }
+  for (int r = all_rows; r < rows; ++r) {
+    uint32_t* const line = rgba + static_cast<size_t>(r) * width + c0;
+    for (int k = 0; k < n; ++k) {
+      if (r >= ybufs[k]) continue;
+      line[k] = sky_table[sky_index(r, k)];
+      if constexpr (kDepth) depth[static_cast<size_t>(r) * width + c0 + k] = std::numeric_limits<float>::infinity();
     }
   }
 }

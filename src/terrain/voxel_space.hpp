@@ -8,6 +8,7 @@
 // neighbouring levels, so distant terrain neither shimmers nor pops.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -17,8 +18,9 @@ namespace raycast::terrain {
 
 class VoxelSpace {
  public:
-  /// `colors`: the lit colour of every sample (RGBA8 sRGB, the field's order).
-  VoxelSpace(const HeightField& field, const std::vector<uint32_t>& colors);
+  /// `colors`: the lit colour of every sample (RGBA8 sRGB, the field's order);
+  /// `outside`: the rule the levels' padding follows (see Level).
+  VoxelSpace(const HeightField& field, const std::vector<uint32_t>& colors, TerrainOutside outside);
 
   /// Draws one frame into `rgba` (width · height, row 0 at the top) and,
   /// when `depth` is not null, the distance along each pixel's ray.
@@ -27,14 +29,17 @@ class VoxelSpace {
 
   int levels() const { return static_cast<int>(levels_.size()); }
 
-  struct Texel {
-    float h;
-    uint32_t rgba;
-  };
+  /// One mip level, heights and colours in separate arrays (the march reads
+  /// the heights of every sample, the colours of the visible ones only).
+  /// Each row carries one more texel and there is one more row, copies of
+  /// the neighbour the outside rule names (the last column and row when
+  /// clamped, the first when wrapped), so a bilinear cell's corners are
+  /// always at index, index + 1, index + stride and index + stride + 1.
   struct Level {
-    int w = 0, h = 0;
-    std::vector<Texel> t;
-    const Texel& at(int i, int k) const { return t[static_cast<size_t>(k) * w + i]; }
+    int w = 0, h = 0, stride = 0;
+    std::vector<float> height;
+    std::vector<uint32_t> color;
+    size_t index(int i, int k) const { return static_cast<size_t>(k) * stride + i; }
   };
 
  private:
