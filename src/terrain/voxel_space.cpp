@@ -82,6 +82,64 @@ inline float bilinear_height(const float* h, int index, int stride, float fu, fl
   return (p[0] * (1 - fu) + p[1] * fu) * (1 - fv) + (p[stride] * (1 - fu) + p[stride + 1] * fu) * fv;
 }
 
+#if defined(__SSE2__)
+// SSE2 (every x86-64 processor) for the lanes' arithmetic: the same
+// operations in the same order as the scalar code beside it, so the same
+// values (std::max(x, lo) is _mm_max(lo, x), std::min(x, hi) _mm_min(hi, x)).
+
+// Lattice coordinates (eye + z · d) · inv_cell of all lanes.
+inline void lattice_sse2(double eye, double z, double inv_cell, const double* d, double* out) {
+  const __m128d e = _mm_set1_pd(eye), zz = _mm_set1_pd(z), ic = _mm_set1_pd(inv_cell);
+  for (int l = 0; l < kLanes; l += 2)
+    _mm_store_pd(out + l, _mm_mul_pd(_mm_add_pd(e, _mm_mul_pd(zz, _mm_load_pd(d + l))), ic));
+}
+
+// bilinear_cell (void and clamp) of all lanes, at scale s of the level-0 lattice.
+inline void cells_sse2(const VoxelSpace::Level& lv, const double* u, const double* v, double s, int* index,
+                       float* fu, float* fv) {
+  const __m128d sv = _mm_set1_pd(s), half = _mm_set1_pd(0.5), hs = _mm_set1_pd(0.5 * s);
+  const __m128 zero = _mm_setzero_ps(), umax = _mm_set1_ps(static_cast<float>(lv.w - 1)),
+               vmax = _mm_set1_ps(static_cast<float>(lv.h - 1));
+  const auto coord = [&](const double* p, __m128 hi) {
+    const __m128d a = _mm_add_pd(_mm_sub_pd(_mm_mul_pd(_mm_load_pd(p), sv), half), hs);
+    const __m128d b = _mm_add_pd(_mm_sub_pd(_mm_mul_pd(_mm_load_pd(p + 2), sv), half), hs);
+    return _mm_min_ps(hi, _mm_max_ps(zero, _mm_movelh_ps(_mm_cvtpd_ps(a), _mm_cvtpd_ps(b))));
+  };
+  for (int l = 0; l < kLanes; l += 4) {
+    const __m128 cu = coord(u + l, umax), cv = coord(v + l, vmax);
+    const __m128i iu = _mm_cvttps_epi32(cu), iv = _mm_cvttps_epi32(cv);
+    _mm_store_ps(fu + l, _mm_sub_ps(cu, _mm_cvtepi32_ps(iu)));
+    _mm_store_ps(fv + l, _mm_sub_ps(cv, _mm_cvtepi32_ps(iv)));
+    alignas(16) int i0[4], k0[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(i0), iu);
+    _mm_store_si128(reinterpret_cast<__m128i*>(k0), iv);
+    for (int j = 0; j < 4; ++j) index[l + j] = k0[j] * lv.stride + i0[j];
+  }
+}
+
+// The rows the lanes' heights reach (as the scalar loop in render_columns);
+// returns the mask of the lanes whose row is above their y-buffer.
+inline int rows_sse2(const float* h, const double* horizon, double eye_z, double fz, double height, double z,
+                     const double* z_in, const double* z_end, const double* ybuf, double* row) {
+  const __m128d ez = _mm_set1_pd(eye_z), f = _mm_set1_pd(fz), lo = _mm_set1_pd(0.5),
+                hi = _mm_set1_pd(height + 0.5), one = _mm_set1_pd(1), below = _mm_set1_pd(height),
+                zz = _mm_set1_pd(z);
+  int visible = 0;
+  for (int l = 0; l < kLanes; l += 2) {
+    const __m128d hd = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(h + l))));
+    const __m128d y = _mm_add_pd(_mm_load_pd(horizon + l), _mm_mul_pd(_mm_sub_pd(ez, hd), f));
+    const __m128d t = _mm_sub_pd(_mm_min_pd(hi, _mm_max_pd(lo, y)), lo);
+    const __m128d ti = _mm_cvtepi32_pd(_mm_cvttpd_epi32(t));
+    const __m128d r = _mm_add_pd(ti, _mm_and_pd(_mm_cmplt_pd(ti, t), one));
+    const __m128d active = _mm_and_pd(_mm_cmpge_pd(zz, _mm_load_pd(z_in + l)), _mm_cmple_pd(zz, _mm_load_pd(z_end + l)));
+    const __m128d out = _mm_or_pd(_mm_and_pd(active, r), _mm_andnot_pd(active, below));
+    _mm_store_pd(row + l, out);
+    visible |= _mm_movemask_pd(_mm_cmplt_pd(out, _mm_load_pd(ybuf + l))) << l;
+  }
+  return visible;
+}
+#endif
+
 // A level's padded copy: heights and colours of w x h texels given by `at`.
 template <class At>
 VoxelSpace::Level padded_level(int w, int h, TerrainOutside outside, At&& at) {
@@ -218,6 +276,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
     alignas(64) double du[kLanes], dv[kLanes], horizon[kLanes], z_in[kLanes], z_end[kLanes];
     double hlen[kLanes], hlen2[kLanes];
     int ybuf[kLanes], stop_row[kLanes];
+    alignas(64) double ybuf_d[kLanes];  // the same, for the SSE2 comparison
     double z_first = std::numeric_limits<double>::infinity(), z_last = -1;
     for (int l = 0; l < kLanes; ++l) {
       const int c = g + std::min(l, lanes - 1);  // lanes past the block repeat its last column
@@ -250,8 +309,10 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
       }
       if (l >= lanes) {
         z_end[l] = -1, ybuf[l] = 0;  // nothing to draw
+        ybuf_d[l] = 0;
         continue;
       }
+      ybuf_d[l] = height;
       if (z_end[l] >= z_in[l]) z_first = std::min(z_first, z_in[l]), z_last = std::max(z_last, z_end[l]);
     }
     int open = 0;  // lanes whose column can still draw
@@ -282,27 +343,43 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
       const double sb = 0.5 * sa;
       // The lanes' lattice coordinates and cells (the height first: most
       // samples are hidden, and only the visible need a colour).
-      alignas(64) double u[kLanes], v[kLanes];
+      alignas(64) double u[kLanes], v[kLanes], row[kLanes];
       alignas(64) float fua[kLanes], fva[kLanes], fub[kLanes], fvb[kLanes], h[kLanes];
-      alignas(64) int ia[kLanes], ib[kLanes], row[kLanes];
-      for (int l = 0; l < kLanes; ++l) {
-        u[l] = (eye_x + z * du[l]) * inv_cx;
-        v[l] = (eye_y + z * dv[l]) * inv_cy;
-      }
-      // (Void: the march is already cut to the map's rectangle; rounding at its edges is clamped.)
-      if constexpr (M == TerrainOutside::kWrap) {
+      alignas(64) int ia[kLanes], ib[kLanes];
+      int visible = 0;
+#if defined(__SSE2__)
+      constexpr bool kSse2 = M != TerrainOutside::kWrap;
+#else
+      constexpr bool kSse2 = false;
+#endif
+      if constexpr (kSse2) {
+#if defined(__SSE2__)
+        lattice_sse2(eye_x, z, inv_cx, du, u);
+        lattice_sse2(eye_y, z, inv_cy, dv, v);
+        cells_sse2(*la, u, v, sa, ia, fua, fva);
+        if (two) cells_sse2(*lb, u, v, sb, ib, fub, fvb);
+#endif
+      } else {
         for (int l = 0; l < kLanes; ++l) {
-          u[l] -= fd.nx * std::floor(u[l] / fd.nx);
-          v[l] -= fd.ny * std::floor(v[l] / fd.ny);
+          u[l] = (eye_x + z * du[l]) * inv_cx;
+          v[l] = (eye_y + z * dv[l]) * inv_cy;
         }
+        // (Void: the march is already cut to the map's rectangle; rounding at its edges is clamped.)
+        if constexpr (M == TerrainOutside::kWrap) {
+          for (int l = 0; l < kLanes; ++l) {
+            u[l] -= fd.nx * std::floor(u[l] / fd.nx);
+            v[l] -= fd.ny * std::floor(v[l] / fd.ny);
+          }
+        }
+        for (int l = 0; l < kLanes; ++l)
+          bilinear_cell<M>(*la, u[l] * sa - 0.5 + 0.5 * sa, v[l] * sa - 0.5 + 0.5 * sa, ia[l], fua[l], fva[l]);
+        if (two)
+          for (int l = 0; l < kLanes; ++l)
+            bilinear_cell<M>(*lb, u[l] * sb - 0.5 + 0.5 * sb, v[l] * sb - 0.5 + 0.5 * sb, ib[l], fub[l], fvb[l]);
       }
-      for (int l = 0; l < kLanes; ++l)
-        bilinear_cell<M>(*la, u[l] * sa - 0.5 + 0.5 * sa, v[l] * sa - 0.5 + 0.5 * sa, ia[l], fua[l], fva[l]);
       const float* const ha = la->height.data();
       for (int l = 0; l < kLanes; ++l) h[l] = bilinear_height(ha, ia[l], la->stride, fua[l], fva[l]);
       if (two) {
-        for (int l = 0; l < kLanes; ++l)
-          bilinear_cell<M>(*lb, u[l] * sb - 0.5 + 0.5 * sb, v[l] * sb - 0.5 + 0.5 * sb, ib[l], fub[l], fvb[l]);
         const float* const hb = lb->height.data();
         for (int l = 0; l < kLanes; ++l) {
           const float b = bilinear_height(hb, ib[l], lb->stride, fub[l], fvb[l]);
@@ -311,18 +388,24 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
       }
       // Row whose centre the projected height reaches; pixels with centres at
       // or below it are terrain: ceil(y − 0.5) within [0, height].
-      int visible = 0;
-      for (int l = 0; l < kLanes; ++l) {
-        const double y = horizon[l] + (eye_z - h[l]) * fz;
-        const double t = std::min(std::max(y, 0.5), row_limit + 0.5) - 0.5;
-        const int ti = static_cast<int>(t);
-        const bool active = z >= z_in[l] && z <= z_end[l];
-        row[l] = active ? ti + (static_cast<double>(ti) < t ? 1 : 0) : height;
-        visible |= (row[l] < ybuf[l] ? 1 : 0) << l;
+      if constexpr (kSse2) {
+#if defined(__SSE2__)
+        visible = rows_sse2(h, horizon, eye_z, fz, row_limit, z, z_in, z_end, ybuf_d, row);
+#endif
+      } else {
+        for (int l = 0; l < kLanes; ++l) {
+          const double y = horizon[l] + (eye_z - h[l]) * fz;
+          const double t = std::min(std::max(y, 0.5), row_limit + 0.5) - 0.5;
+          const int ti = static_cast<int>(t);
+          const bool active = z >= z_in[l] && z <= z_end[l];
+          const int r = active ? ti + (static_cast<double>(ti) < t ? 1 : 0) : height;
+          row[l] = r;
+          visible |= (r < ybuf[l] ? 1 : 0) << l;
+        }
       }
       for (; visible != 0; visible &= visible - 1) {
         const int l = __builtin_ctz(static_cast<unsigned>(visible));
-        const int c = g + l;
+        const int c = g + l, row_l = static_cast<int>(row[l]);
         uint32_t color;
         if constexpr (kMip) {
           // Bilinear in each level, blended between the two: weights summing to 256.
@@ -360,15 +443,16 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
           if (share > 0) color = lerp_rgba(color, haze, round_weight(share * 256.0f));
         }
         uint32_t* const column = rgba + c;
-        for (int r = row[l]; r < ybuf[l]; ++r) column[static_cast<size_t>(r) * width] = color;
+        for (int r = row_l; r < ybuf[l]; ++r) column[static_cast<size_t>(r) * width] = color;
         if constexpr (kDepth) {
-          for (int r = row[l]; r < ybuf[l]; ++r) {
+          for (int r = row_l; r < ybuf[l]; ++r) {
             const double yr = (r + 0.5 - horizon[l]) * inv_f;
             depth[static_cast<size_t>(r) * width + c] = static_cast<float>(z * std::sqrt(hlen2[l] + yr * yr));
           }
         }
-        if (ybuf[l] > stop_row[l] && row[l] <= stop_row[l]) --open;
-        ybuf[l] = row[l];
+        if (ybuf[l] > stop_row[l] && row_l <= stop_row[l]) --open;
+        ybuf[l] = row_l;
+        ybuf_d[l] = row[l];
       }
       z += dz;
       dz = step0 + lod * z;
