@@ -256,6 +256,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
   const int top_level = kMip ? levels() - 1 : 0;
   const uint32_t haze = to_rgba8(kHaze);
   const bool above_all = eye_z >= fd.max_h;
+  const double peak = fd.max_h + 1e-6 * (std::abs(fd.max_h) + 1);  // above every height the march samples
   // Per level: 2^-l, and the footprint (in cells) at which the next level starts.
   double scale[kMaxLevels], next_at[kMaxLevels];
   for (int l = 0; l < kMaxLevels; ++l) {
@@ -317,11 +318,24 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
     }
     int open = 0;  // lanes whose column can still draw
     for (int l = 0; l < kLanes; ++l) open += ybuf[l] > stop_row[l] ? 1 : 0;
+    // The highest y-buffer of the lanes and the lowest horizon: a z at which
+    // even the map's highest point would project below every lane's y-buffer
+    // is skipped without a fetch (the same samples drawn, fewer looked at).
+    int top_ybuf = *std::max_element(ybuf, ybuf + kLanes);
+    const double low_horizon = *std::min_element(horizon, horizon + kLanes);
     int level = 0;
     double z = step0, dz = step0 + lod * z;
     while (z < z_first && z <= z_last) z += dz, dz = step0 + lod * z;  // the same samples as from inside
     while (z <= z_last && open > 0) {
       const double fz = f / z;
+      // A lane draws at z only if y = horizon + (eye_z − h) · fz <= ybuf − 0.5 for some
+      // h <= max_h (mip levels average, bilinear interpolates: no higher, save rounding,
+      // covered by the margin).
+      if (low_horizon + (eye_z - peak) * fz > top_ybuf - 0.5 + 1e-6) {
+        z += dz;  // (the level catches up below: it depends on z alone)
+        dz = step0 + lod * z;
+        continue;
+      }
       // The level whose texels match the larger of the step and a pixel's width,
       // blended with the next over the upper half of the level's range only:
       // continuous (no pop), and half the samples need one level.
@@ -453,6 +467,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
         if (ybuf[l] > stop_row[l] && row_l <= stop_row[l]) --open;
         ybuf[l] = row_l;
         ybuf_d[l] = row[l];
+        if (visible == (visible & -visible)) top_ybuf = *std::max_element(ybuf, ybuf + kLanes);  // the last lane drawn
       }
       z += dz;
       dz = step0 + lod * z;
@@ -476,7 +491,18 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
   };
   for (int r = 0; r < all_rows; ++r) {
     uint32_t* const line = rgba + static_cast<size_t>(r) * width + c0;
-    for (int k = 0; k < n; ++k) line[k] = sky_table[sky_index(r, k)];
+    int k = 0;
+#if defined(__SSE2__)
+    // Two pixels at a time, the same operations as sky_index.
+    const __m128d rr = _mm_set1_pd(r), zero = _mm_setzero_pd(), top = _mm_set1_pd(kSkyTop);
+    for (; k + 2 <= n; k += 2) {
+      const __m128d e = _mm_mul_pd(_mm_sub_pd(_mm_loadu_pd(horizons + k), rr), _mm_loadu_pd(sky_scale + k));
+      const __m128i index = _mm_cvttpd_epi32(_mm_min_pd(top, _mm_max_pd(zero, e)));
+      line[k] = sky_table[_mm_cvtsi128_si32(index)];
+      line[k + 1] = sky_table[_mm_cvtsi128_si32(_mm_srli_si128(index, 4))];
+    }
+#endif
+    for (; k < n; ++k) line[k] = sky_table[sky_index(r, k)];
     if constexpr (kDepth)
       std::fill_n(depth + static_cast<size_t>(r) * width + c0, n, std::numeric_limits<float>::infinity());
   }
