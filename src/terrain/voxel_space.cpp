@@ -21,24 +21,6 @@ constexpr int kSkySteps = 512;  // sky table entries per unit of elevation slope
 constexpr int kSkyMax = 4;      // slopes beyond are the zenith's colour
 constexpr int kMaxLevels = 32;  // mip levels of a map up to 2^31 samples a side
 
-// Weighted sum of packed RGBA8 colours, weights summing to 256 (two
-// channels at a time in the 0x00FF00FF lanes).
-struct ColorSum {
-  uint32_t rb = 0, ga = 0;
-  void add(uint32_t c, uint32_t w) {
-    rb += (c & 0x00FF00FFu) * w;
-    ga += ((c >> 8) & 0x00FF00FFu) * w;
-  }
-  uint32_t get() const { return ((rb >> 8) & 0x00FF00FFu) | (ga & 0xFF00FF00u); }
-};
-
-uint32_t lerp_rgba(uint32_t a, uint32_t b, uint32_t w) {  // w in [0, 256]
-  ColorSum s;
-  s.add(a, 256 - w);
-  s.add(b, w);
-  return s.get();
-}
-
 constexpr int kLanes = 8;  // columns marched together, all at the same distance z
 
 // A level's bilinear cell at level coordinates (ul, vl): the index of its
@@ -76,6 +58,60 @@ inline uint32_t round_weight(float w) {
   return static_cast<uint32_t>(std::lrint(w));
 #endif
 }
+
+// Weighted sum of packed RGBA8 colours, weights summing to 256 (two
+// channels at a time in the 0x00FF00FF lanes).
+struct ColorSum {
+  uint32_t rb = 0, ga = 0;
+  void add(uint32_t c, uint32_t w) {
+    rb += (c & 0x00FF00FFu) * w;
+    ga += ((c >> 8) & 0x00FF00FFu) * w;
+  }
+  // The bilinear weights of texels p[0], p[1], p[stride], p[stride + 1] at
+  // (fu, fv), scaled by w and rounded, the last making them sum to `total`.
+  void add_bilinear(const uint32_t* p, int stride, float w, uint32_t total, float fu, float fv) {
+    const uint32_t w00 = round_weight(w * (1 - fu) * (1 - fv)), w10 = round_weight(w * fu * (1 - fv)),
+                   w01 = round_weight(w * (1 - fu) * fv);
+    add(p[0], w00);
+    add(p[1], w10);
+    add(p[stride], w01);
+    add(p[stride + 1], total - std::min(total, w00 + w10 + w01));
+  }
+  uint32_t get() const { return ((rb >> 8) & 0x00FF00FFu) | (ga & 0xFF00FF00u); }
+};
+
+uint32_t lerp_rgba(uint32_t a, uint32_t b, uint32_t w) {  // w in [0, 256]
+  ColorSum s;
+  s.add(a, 256 - w);
+  s.add(b, w);
+  return s.get();
+}
+
+#if defined(__SSE2__)
+// ColorSum::add_bilinear and get in SSE2, a texel's channels in 16-bit lanes
+// (each channel's sum stays below 2^16, as in ColorSum's fields): the same result.
+inline __m128i add_bilinear_sse2(__m128i acc, const uint32_t* p, int stride, float w, uint32_t total, float fu,
+                                 float fv) {
+  const __m128i wi =
+      _mm_cvtps_epi32(_mm_mul_ps(_mm_setr_ps(w * (1 - fu), w * fu, w * (1 - fu), 0), _mm_setr_ps(1 - fv, 1 - fv, fv, 0)));
+  const auto w00 = static_cast<uint32_t>(_mm_cvtsi128_si32(wi)),
+             w10 = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(wi, 4))),
+             w01 = static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(wi, 8)));
+  const uint32_t w11 = total - std::min(total, w00 + w10 + w01);
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i top = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero);
+  const __m128i bottom = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + stride)), zero);
+  const auto pair = [](uint32_t a, uint32_t b) {  // a in the low four lanes, b in the high four
+    return _mm_unpacklo_epi64(_mm_set1_epi16(static_cast<int16_t>(a)), _mm_set1_epi16(static_cast<int16_t>(b)));
+  };
+  return _mm_add_epi16(acc, _mm_add_epi16(_mm_mullo_epi16(top, pair(w00, w10)), _mm_mullo_epi16(bottom, pair(w01, w11))));
+}
+
+inline uint32_t color_sse2(__m128i acc) {
+  const __m128i sum = _mm_srli_epi16(_mm_add_epi16(acc, _mm_srli_si128(acc, 8)), 8);
+  return static_cast<uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(sum, sum)));
+}
+#endif
 
 inline float bilinear_height(const float* h, int index, int stride, float fu, float fv) {
   const float* p = h + index;
@@ -277,7 +313,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
     alignas(64) double du[kLanes], dv[kLanes], horizon[kLanes], z_in[kLanes], z_end[kLanes];
     double hlen[kLanes], hlen2[kLanes];
     int ybuf[kLanes], stop_row[kLanes];
-    alignas(64) double ybuf_d[kLanes];  // the same, for the SSE2 comparison
+    [[maybe_unused]] alignas(64) double ybuf_d[kLanes];  // the same, for the SSE2 comparison
     double z_first = std::numeric_limits<double>::infinity(), z_last = -1;
     for (int l = 0; l < kLanes; ++l) {
       const int c = g + std::min(l, lanes - 1);  // lanes past the block repeat its last column
@@ -423,30 +459,21 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
         uint32_t color;
         if constexpr (kMip) {
           // Bilinear in each level, blended between the two: weights summing to 256.
-          ColorSum sum;
           const float wa = 256.0f * (1 - frac);
-          const auto w_of = round_weight;
-          const uint32_t ta = w_of(wa);
-          const float au = fua[l], av = fva[l];
-          const uint32_t w00 = w_of(wa * (1 - au) * (1 - av)), w10 = w_of(wa * au * (1 - av)),
-                         w01 = w_of(wa * (1 - au) * av);
+          const uint32_t ta = round_weight(wa), tb = 256 - ta;
           const uint32_t* const pa = la->color.data() + ia[l];
-          sum.add(pa[0], w00);
-          sum.add(pa[1], w10);
-          sum.add(pa[la->stride], w01);
-          sum.add(pa[la->stride + 1], ta - std::min(ta, w00 + w10 + w01));
-          if (two) {
-            const uint32_t tb = 256 - ta;
-            const float wb = static_cast<float>(tb), bu = fub[l], bv = fvb[l];
-            const uint32_t v00 = w_of(wb * (1 - bu) * (1 - bv)), v10 = w_of(wb * bu * (1 - bv)),
-                           v01 = w_of(wb * (1 - bu) * bv);
-            const uint32_t* const pb = lb->color.data() + ib[l];
-            sum.add(pb[0], v00);
-            sum.add(pb[1], v10);
-            sum.add(pb[lb->stride], v01);
-            sum.add(pb[lb->stride + 1], tb - std::min(tb, v00 + v10 + v01));
-          }
+#if defined(__SSE2__)
+          __m128i acc = add_bilinear_sse2(_mm_setzero_si128(), pa, la->stride, wa, ta, fua[l], fva[l]);
+          if (two)
+            acc = add_bilinear_sse2(acc, lb->color.data() + ib[l], lb->stride, static_cast<float>(tb), tb, fub[l],
+                                    fvb[l]);
+          color = color_sse2(acc);
+#else
+          ColorSum sum;
+          sum.add_bilinear(pa, la->stride, wa, ta, fua[l], fva[l]);
+          if (two) sum.add_bilinear(lb->color.data() + ib[l], lb->stride, static_cast<float>(tb), tb, fub[l], fvb[l]);
           color = sum.get();
+#endif
         } else {
           // Nearest colour, as the original did.
           color = la->color[static_cast<size_t>(ia[l] + (fua[l] < 0.5f ? 0 : 1) + (fva[l] < 0.5f ? 0 : la->stride))];
