@@ -303,7 +303,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
   const double map_x = umax * fd.cell_x, map_y = vmax * fd.cell_y;
   const double row_limit = height;  // a projected row at or past it is below the frame
   constexpr int kBlock = 64;
-  int ybufs[kBlock];
+  int ybufs[kBlock] = {};
   double horizons[kBlock], sky_scale[kBlock];
 
   for (int g = c0; g < c1; g += kLanes) {
@@ -455,6 +455,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
       }
       for (; visible != 0; visible &= visible - 1) {
         const int l = __builtin_ctz(static_cast<unsigned>(visible));
+        // cppcheck-suppress uninitvar ; both paths above fill every lane's row
         const int c = g + l, row_l = static_cast<int>(row[l]);
         uint32_t color;
         if constexpr (kMip) {
@@ -476,7 +477,8 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
 #endif
         } else {
           // Nearest colour, as the original did.
-          color = la->color[static_cast<size_t>(ia[l] + (fua[l] < 0.5f ? 0 : 1) + (fva[l] < 0.5f ? 0 : la->stride))];
+          const int nearest = ia[l] + (fua[l] < 0.5f ? 0 : 1) + (fva[l] < 0.5f ? 0 : la->stride);
+          color = la->color[static_cast<size_t>(nearest)];
         }
         const double dist = z * hlen[l];
         if (dist > fog_from) {
