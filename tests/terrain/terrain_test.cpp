@@ -343,6 +343,44 @@ TEST(TerrainRender, SameFramesForAnyThreadCount) {
 // Mip levels matched to the step keep distant terrain still as the eye moves:
 // between two frames a small step apart, the distant half of the picture
 // changes less with them than without.
+// Wrapped maps take the column march's scalar path, void and clamped maps
+// its SSE2 path (eight columns a register, on x86-64): seen from the middle
+// of the map with a short far distance, where no sample nears an edge, the
+// three rules draw the same terrain, so the paths must agree (up to the
+// rounding of a cell's weights, computed in double on one path and in float
+// on the other). A lane given another column's ray, a lane past the block's
+// last column drawing, or a y-buffer out of step would differ by whole
+// pixels in many columns. 203 columns: blocks of 32 with a partial last lane group.
+TEST(TerrainVoxelSpace, ScalarAndSse2PathsAgree) {
+  const Terrain t = Terrain::generate(512, 9, 1.0);
+  TerrainCamera cam;
+  cam.position = {256, 250, t.height_at(256, 250) + 20};
+  cam.heading_deg = 70;
+  cam.pitch_deg = -35;
+  cam.roll_deg = 7;
+  TerrainRenderOptions o;
+  o.width = 203;
+  o.height = 120;
+  o.far = 150;
+  o.want_depth = true;
+  o.shadows = false;
+  std::vector<TerrainFrame> frames;
+  for (TerrainOutside rule : {TerrainOutside::kWrap, TerrainOutside::kClamp, TerrainOutside::kVoid}) {
+    o.outside = rule;
+    frames.push_back(t.render(cam, o));
+  }
+  for (size_t m = 1; m < frames.size(); ++m) {
+    size_t differ = 0, terrain = 0;
+    for (size_t i = 0; i < frames[0].depth.size(); ++i) {
+      const float a = frames[0].depth[i], b = frames[m].depth[i];
+      terrain += std::isfinite(a) ? 1 : 0;
+      if (std::isfinite(a) != std::isfinite(b) || (std::isfinite(a) && std::abs(a - b) > 1e-4 * a)) ++differ;
+    }
+    EXPECT_GT(terrain, frames[0].depth.size() / 2);  // the view is mostly ground
+    EXPECT_LE(differ, frames[0].depth.size() / 1000) << "rule " << m;
+  }
+}
+
 TEST(TerrainVoxelSpace, MipmapsSteadyTheDistance) {
   const Terrain t = Terrain::generate(1024, 9);
   TerrainCamera cam;
