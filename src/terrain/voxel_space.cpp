@@ -308,7 +308,7 @@ void VoxelSpace::render_columns(const TerrainCamera& camera, const TerrainRender
 
   for (int g = c0; g < c1; g += kLanes) {
     const int lanes = std::min(kLanes, c1 - g);
-    // Per lane: the column's ray (in lattice units per metre of z), horizon, the
+    // Per lane: the column's horizontal direction (metres per metre of z), horizon, the
     // z range it samples, its y-buffer (rows [ybuf, height) are drawn).
     alignas(64) double du[kLanes], dv[kLanes], horizon[kLanes], z_in[kLanes], z_end[kLanes];
     double hlen[kLanes], hlen2[kLanes];
