@@ -150,6 +150,10 @@ if(RAYCAST_BUILD_BENCH)
   # Terrain's error table and exact-mode scaling (bench/terrain/run.sh).
   add_executable(raycast_terrain_bench bench/terrain/terrain_bench.cpp)
   target_link_libraries(raycast_terrain_bench PRIVATE raycast raycast_options fmt::fmt TBB::tbb)
+  # Implicit solids: time per ray against tape length (bench/implicit/, issue 22).
+  add_executable(raycast_implicit_bench bench/implicit/implicit_bench.cpp)
+  target_include_directories(raycast_implicit_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(raycast_implicit_bench PRIVATE raycast raycast_options)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
     add_executable(raycast_microbench bench/micro/primitives_bench.cpp)

@@ -28,6 +28,7 @@ std::optional<Primitive> SceneBuilder::field_primitive(int ast_node) {
   field::Emitter e(tape);
   const FieldPart part = compile_field(ast_node, e, {tape.x(), tape.y(), tape.z()}, -1, 0);
   tape.finish(part.reg);
+  tape.set_lipschitz(part.lip);
   const scad::Node& n = ast_.nodes[static_cast<size_t>(ast_node)];
   if (tape.too_long())
     throw Error(n.loc, fmt::format("{}(): the field compiles to {} operations, more than the {} allowed", n.name,
@@ -43,6 +44,7 @@ std::optional<Primitive> SceneBuilder::field_primitive(int ast_node) {
     box = {box.lo - pad, box.hi + pad};
   }
   prim.local_box = box;
+  tape.bound_cells(box.lo, box.hi);
   prim.mesh = static_cast<uint32_t>(out_.tree.fields.size());
   out_.tree.fields.push_back(std::move(tape));
   return prim;
@@ -66,10 +68,14 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     return parts;
   };
   auto union_of = [&](const std::vector<FieldPart>& parts, double r) {
+    // min and the smooth minimum are Lipschitz with the largest of their
+    // operands' constants: the smooth minimum's partial derivatives are
+    // weights in [0, 1] that sum to 1.
     FieldPart out = parts[0];
     for (size_t i = 1; i < parts.size(); ++i) {
       out.reg = field::smooth_union(e, out.reg, parts[i].reg, r);
       out.box = merge(out.box, parts[i].box);
+      out.lip = std::max(out.lip, parts[i].lip);
     }
     if (r > 0 && parts.size() > 1 && out.box.bounded()) {
       const Vec3 pad{r / 4, r / 4, r / 4};  // smin reaches at most r/4 past the union
@@ -104,6 +110,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     const field::Point q = e.affine(*m.inverse(), p);
     FieldPart part = union_of(children(q, true), 0);
     part.box = part.box.bounded() ? transform_box(m, part.box) : Box::everything();
+    part.lip *= field::largest_singular_value(*m.inverse());
     return part;
   }
   if (name == "union" || name == "group") return union_of(children(p, true), 0);
@@ -111,6 +118,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     const std::vector<FieldPart> parts = children(p, true);
     FieldPart out = parts[0];
     for (size_t i = 1; i < parts.size(); ++i) {
+      out.lip = std::max(out.lip, parts[i].lip);  // max and -: as min
       if (name == "intersection") {
         out.reg = e.max(out.reg, parts[i].reg);
         out.box = intersect(out.box, parts[i].box);
@@ -128,6 +136,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     if (name == "smooth_union") return union_of(parts, r);
     FieldPart out = parts[0];
     for (size_t i = 1; i < parts.size(); ++i) {
+      out.lip = std::max(out.lip, parts[i].lip);  // the smooth minimum of negated fields
       if (name == "smooth_intersection") {
         out.reg = field::smooth_intersection(e, out.reg, parts[i].reg, r);
         out.box = intersect(out.box, parts[i].box);
@@ -151,6 +160,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     const double k = args.number("degrees_per_unit", 0);
     if (!std::isfinite(k)) throw Error(n.loc, "twist(): 'degrees_per_unit' must be a finite number");
     FieldPart out = union_of(children(field::twist(e, p, k), true), 0);
+    out.lip = std::numeric_limits<double>::infinity();  // the twist stretches space without bound
     if (out.box.bounded()) {  // every turn about z of the child's box
       double rho = 0;
       for (double x : {out.box.lo.x, out.box.hi.x})
@@ -165,6 +175,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     if (!(std::fabs(radius) > 0) || !std::isfinite(radius))
       throw Error(at(args, "radius"), "bend(): 'radius' must be a non-zero number");
     FieldPart out = union_of(children(field::bend(e, p, radius), true), 0);
+    out.lip = std::numeric_limits<double>::infinity();  // the bend stretches space away from its axis
     if (out.box.bounded()) {
       // The child's z in [z0, z1] is at rho = |radius - z| from the bend's axis.
       const double rho = std::max(std::fabs(radius - out.box.lo.z), std::fabs(radius - out.box.hi.z));
@@ -183,7 +194,8 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     if (r > 0.5 * std::min({size.x, size.y, size.z}))
       throw Error(args.get("r")->loc, "rounded_cube(): 'r' must be at most half the smallest side");
     const bool center = args.boolean("center", false);
-    return {field::rounded_box(e, p, size, r, center), center ? Box{size * -0.5, size * 0.5} : Box{{0, 0, 0}, size}};
+    return {field::rounded_box(e, p, size, r, center), center ? Box{size * -0.5, size * 0.5} : Box{{0, 0, 0}, size},
+            1};
   }
   if (name == "capsule") {
     no_children();
@@ -191,7 +203,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
     const Vec3 a = args.vec3("a", false).value_or(Vec3{0, 0, 0}), b = args.vec3("b", false).value_or(Vec3{0, 0, 1});
     const double r = positive(args, "r", 1);
     const Vec3 pad{r, r, r};
-    return {field::capsule(e, p, a, b, r), Box{vmin(a, b) - pad, vmax(a, b) + pad}};
+    return {field::capsule(e, p, a, b, r), Box{vmin(a, b) - pad, vmax(a, b) + pad}, 1};
   }
   if (name == "ellipsoid") {
     no_children();
@@ -209,7 +221,7 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
       throw Error(args.get("rounding")->loc, "rounded_cylinder(): 'rounding' must be at most r and h/2");
     const bool center = args.boolean("center", false);
     const double z0 = center ? -h / 2 : 0;
-    return {field::rounded_cylinder(e, p, r, h, rounding, center), Box{{-r, -r, z0}, {r, r, z0 + h}}};
+    return {field::rounded_cylinder(e, p, r, h, rounding, center), Box{{-r, -r, z0}, {r, r, z0 + h}}, 1};
   }
   if (name == "gyroid") {
     no_children();
@@ -243,21 +255,23 @@ SceneBuilder::FieldPart SceneBuilder::compile_field(int ast_node, field::Emitter
         made = Kind::make(KindArgs(args, [](double) { return std::nullopt; }));
       }
     });
-    if (!made || made->what != MadePrimitive::What::kPrimitive) return {e.c(1), Box{}};  // empty (a zero size)
+    if (!made || made->what != MadePrimitive::What::kPrimitive) return {e.c(1), Box{}, 0};  // empty (a zero size)
     const Primitive& prim = made->prim;
     const field::Point q = e.affine(*made->local_offset.inverse(), p);
     const Box box = transform_box(made->local_offset, prim.local_box);
+    // Their distances are exact or (a cone's) bounds of Lipschitz constant 1, in their own frame.
+    const double lip = field::largest_singular_value(*made->local_offset.inverse());
     switch (prim.type) {
       case PrimitiveType::kSphere:
-        return {field::sphere(e, q, prim.params.sphere.radius), box};
+        return {field::sphere(e, q, prim.params.sphere.radius), box, lip};
       case PrimitiveType::kBlock:
-        return {field::box(e, q, prim.local_box.lo, prim.local_box.hi), box};
+        return {field::box(e, q, prim.local_box.lo, prim.local_box.hi), box, lip};
       case PrimitiveType::kCylinder:
         return {field::cone(e, q, prim.params.cylinder.r_bottom, prim.params.cylinder.r_top,
                             prim.params.cylinder.height),
-                box};
+                box, lip};
       case PrimitiveType::kTorus:
-        return {field::torus(e, q, prim.params.torus.major, prim.params.torus.minor), box};
+        return {field::torus(e, q, prim.params.torus.major, prim.params.torus.minor), box, lip};
       default:
         break;
     }

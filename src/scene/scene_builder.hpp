@@ -271,6 +271,7 @@ class SceneBuilder {
   struct FieldPart {
     field::Reg reg;  // the field's register
     Box box;         // where it can be negative, in the field's frame
+    double lip = std::numeric_limits<double>::infinity();  // a proven Lipschitz constant; +inf: none
   };
   std::optional<Primitive> field_primitive(int ast_node);
   FieldPart compile_field(int ast_node, field::Emitter& e, const field::Point& p, int parent, int depth);

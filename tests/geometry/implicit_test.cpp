@@ -112,6 +112,22 @@ TEST(ImplicitExpression, PrecedenceAndAssociativity) {
   EXPECT_EQ(value_of("floor(-0.5) + abs(-2)"), 1);
 }
 
+TEST(ImplicitExpression, BareCoordinatesAreThemselves) {
+  // A field that is one input register (the tape once lost y and z then).
+  EXPECT_EQ(value_of("x", {3, 1, 2}), 3);
+  EXPECT_EQ(value_of("y", {3, 1, 2}), 1);
+  EXPECT_EQ(value_of("z", {3, 1, 2}), 2);
+  EXPECT_EQ(value_of("(x)", {-4, 1, 2}), -4);
+}
+
+TEST(ImplicitExpression, RepeatedTermsAreEvaluatedOnce) {
+  // Common subexpressions merged: sqrt(x² + y²) once, not twice.
+  const Tape once = field::compile_expression("sqrt(x*x + y*y) - 1");
+  const Tape twice = field::compile_expression("(sqrt(x*x + y*y) - 1) * (sqrt(x*x + y*y) - 1)");
+  EXPECT_EQ(twice.size(), once.size() + 1) << twice.listing();
+  EXPECT_EQ(twice.value({0.3, 2, 5}), (std::sqrt(0.09 + 4.0) - 1) * (std::sqrt(0.09 + 4.0) - 1));
+}
+
 TEST(ImplicitExpression, AnglesAreRadians) {
   EXPECT_NEAR(value_of("sin(pi / 2)"), 1, 1e-15);
   EXPECT_NEAR(value_of("cos(pi)"), -1, 1e-15);
@@ -369,6 +385,169 @@ TEST(ImplicitFields, NonFieldsUnderAFieldNodeAreErrors) {
                 .find("bad.csg:1:34: polyhedron() under smooth_union() is not a field"),
             std::string::npos);
   EXPECT_NE(testing::load_error("rounded_cube(size = 1, r = 0.8);").find("at most half"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace raycast
+
+// ---- Proven distance bounds and sphere tracing ----
+
+#include "scene/scene_impl.hpp"
+
+namespace raycast {
+namespace {
+
+TEST(ImplicitBounds, LargestSingularValueAgainstPowerIteration) {
+  EXPECT_NEAR(field::largest_singular_value(Mat4::scale({1, 2, 0.5})), 2, 1e-8);
+  EXPECT_NEAR(field::largest_singular_value(*Mat4::scale({1, 2, 0.5}).inverse()), 2, 1e-8);
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int i = 0; i < 200; ++i) {
+    Mat4 m = Mat4::identity();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m.m[r][c] = u(rng);
+    // Power iteration on AᵀA (independent of the Jacobi rotations).
+    Vec3 v{1, 0.3, -0.2};
+    double sigma = 0;
+    for (int k = 0; k < 2000; ++k) {
+      Vec3 a{0, 0, 0}, b{0, 0, 0};
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) a[r] += m.m[r][c] * v[c];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) b[c] += m.m[r][c] * a[r];
+      sigma = std::sqrt(length(b) / length(v));
+      v = b / length(b);
+    }
+    const double s = field::largest_singular_value(m);
+    EXPECT_GE(s, sigma * (1 - 1e-12)) << i;  // never below: it is a bound
+    EXPECT_LE(s, sigma * (1 + 1e-8)) << i;
+  }
+}
+
+const Tape& only_tape(const Scene::Impl& scene) {
+  EXPECT_EQ(scene.tree.fields.size(), 1u);
+  return scene.tree.fields.at(0);
+}
+
+// Every pair of random points within `box` obeys the tape's Lipschitz bound.
+int expect_lipschitz(const Tape& tape, const Box& box, uint32_t seed, const std::string& what) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> w(0, 1);
+  int checked = 0;
+  const double l = tape.lipschitz();
+  for (int i = 0; i < 4000; ++i) {
+    const Vec3 p = box.lo + mul(Vec3{w(rng), w(rng), w(rng)}, box.size());
+    const Vec3 q = w(rng) < 0.5 ? box.lo + mul(Vec3{w(rng), w(rng), w(rng)}, box.size())
+                                : p + Vec3{w(rng) - 0.5, w(rng) - 0.5, w(rng) - 0.5} * 1e-3;
+    const double fp = tape.value(p), fq = tape.value(q);
+    EXPECT_LE(std::fabs(fp - fq), l * length(p - q) * (1 + 1e-9) + 1e-13) << what;
+    ++checked;
+  }
+  return checked;
+}
+
+TEST(ImplicitBounds, FieldNodesProveTheirLipschitzConstants) {
+  struct Case {
+    const char* scene;
+    double lipschitz;  // what the composition must give (+inf: none proven)
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const Case cases[] = {
+      {"capsule(a = [0, 0, 0], b = [1, 0.5, 1], r = 0.3);", 1},
+      {"rounded_cube(size = [2, 1.5, 1], r = 0.3, center = true);", 1},
+      {"rounded_cylinder(r = 1, h = 2, rounding = 0.2);", 1},
+      {"round(0.1) cylinder(h = 2, r1 = 1, r2 = 0.3);", 1},
+      {"round(0) scale([1, 2, 0.5]) sphere(1);", 2},  // the inverse map stretches z by 2
+      {"smooth_union(r = 0.5) { sphere(1); translate([1.2, 0, 0]) scale(0.25) torus(R = 2, r = 1); }", 4},
+      {"smooth_difference(r = 0.3) { cube(2, center = true); rotate([30, 40, 0]) sphere(1.2); }", 1},
+      {"shell(0.1) intersection() { sphere(1); scale([3, 1, 1]) cube(1, center = true); }", 1},
+      {"ellipsoid(radii = [1, 2, 3]);", inf},
+      {"twist(degrees_per_unit = 30) cube([1, 0.5, 2]);", inf},
+      {"smooth_union(r = 0.2) { sphere(1); ellipsoid(radii = [2, 1, 1]); }", inf},
+  };
+  int checked = 0;
+  for (const Case& c : cases) {
+    const auto scene = build_scene(c.scene, "l.csg");
+    const Tape& tape = only_tape(*scene);
+    if (std::isinf(c.lipschitz)) {
+      EXPECT_TRUE(std::isinf(tape.lipschitz())) << c.scene;
+      continue;
+    }
+    EXPECT_NEAR(tape.lipschitz(), c.lipschitz, 1e-6 * c.lipschitz) << c.scene;
+    Box box = scene->tree.primitives.at(0).local_box;
+    box = {box.lo - box.size() * 0.5, box.hi + box.size() * 0.5};  // and around it
+    checked += expect_lipschitz(tape, box, 40, c.scene);
+  }
+  EXPECT_GT(checked, 20000);
+}
+
+// A random expression (smaller than the interval test's, of the same kinds).
+std::string random_field(std::mt19937& rng, int depth) {
+  static const char* kUnary[] = {"sqrt", "abs", "sin", "cos", "exp", "floor", "-"};
+  static const char* kBinary[] = {"+", "-", "*", "/", "min", "max", "atan2"};
+  std::uniform_int_distribution<int> pick(0, 99);
+  const int r = pick(rng);
+  if (depth == 0 || r < 15) {
+    const int leaf = pick(rng) % 4;
+    return leaf < 3 ? std::string(1, "xyz"[leaf]) : std::to_string((pick(rng) - 50) / 10.0);
+  }
+  if (r < 50) {
+    const char* f = kUnary[pick(rng) % 7];
+    const std::string a = random_field(rng, depth - 1);
+    return f[0] == '-' ? "-(" + a + ")" : std::string(f) + "(" + a + ")";
+  }
+  const int k = pick(rng) % 7;
+  const std::string a = random_field(rng, depth - 1), b = random_field(rng, depth - 1);
+  if (k < 4) return "(" + a + ")" + kBinary[k] + "(" + b + ")";
+  return std::string(kBinary[k]) + "(" + a + ", " + b + ")";
+}
+
+TEST(ImplicitBounds, CellBoundsHoldForRandomExpressions) {
+  // A cell's bound from interval arithmetic of the gradient holds between
+  // any two points of the cell, for fields with jumps too (floor, atan2's
+  // cut, division by 0): there the cell must have no bound.
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> w(0, 1);
+  int checked = 0, bounded = 0;
+  for (int e = 0; e < 300; ++e) {
+    const std::string text = random_field(rng, 4);
+    Tape tape = field::compile_expression(text);
+    const Vec3 lo{-3, -2, -1.5}, hi{2, 3, 1};
+    tape.bound_cells(lo, hi);
+    const Tape::Cells& cells = tape.cells();
+    if (cells.bound.empty()) continue;
+    for (int s = 0; s < 200; ++s) {
+      const int i = static_cast<int>(w(rng) * Tape::kCells), j = static_cast<int>(w(rng) * Tape::kCells),
+                k = static_cast<int>(w(rng) * Tape::kCells);
+      const double l = cells.at(i, j, k);
+      if (!std::isfinite(l)) continue;
+      ++bounded;
+      const Vec3 corner = cells.lo + Vec3{i * cells.size.x, j * cells.size.y, k * cells.size.z};
+      const Vec3 p = corner + mul(Vec3{w(rng), w(rng), w(rng)}, cells.size);
+      const Vec3 q = corner + mul(Vec3{w(rng), w(rng), w(rng)}, cells.size);
+      const double fp = tape.value(p), fq = tape.value(q);
+      if (std::isnan(fp) || std::isnan(fq)) {
+        ADD_FAILURE() << text << ": NaN in a cell with a bound";
+        continue;
+      }
+      EXPECT_LE(std::fabs(fp - fq), l * length(p - q) * (1 + 1e-9) + 1e-12 * (1 + std::fabs(fp)))
+          << text << " cell " << i << " " << j << " " << k;
+      ++checked;
+    }
+  }
+  EXPECT_GT(bounded, 10000);
+  EXPECT_GT(checked, 10000);
+}
+
+TEST(ImplicitBounds, SphereTracedFieldsUnderNonUniformMapsEqualTheAnalyticSolids) {
+  // Inside the tape (the bound is scaled by the inverse map's stretch) and
+  // above it (the step is in the local frame, |d| carries the map).
+  expect_same_segments("round(0) rotate([10, 20, 30]) scale([1, 2, 0.5]) sphere(1);",
+                       "rotate([10, 20, 30]) scale([1, 2, 0.5]) sphere(1);", 6, 1.2, 11);
+  expect_same_segments("scale([0.5, 1, 3]) rotate([40, 0, 10]) round(0) torus(R = 1.5, r = 0.4);",
+                       "scale([0.5, 1, 3]) rotate([40, 0, 10]) torus(R = 1.5, r = 0.4);", 8, 1.8, 12);
+  expect_same_segments(R"(scale([3, 1, 0.2]) implicit(f = "sqrt(x^2 + y^2 + z^2) - 1", bounds = [[-2,-2,-2],[2,2,2]]);)",
+                       "scale([3, 1, 0.2]) sphere(1);", 8, 1.5, 13);
 }
 
 }  // namespace

@@ -17,6 +17,45 @@ Point Emitter::affine(const Mat4& m, const Point& p) {
   return out;
 }
 
+double largest_singular_value(const Mat4& m) {
+  // The largest eigenvalue of the symmetric AᵀA by cyclic Jacobi rotations
+  // (Golub & Van Loan, "Matrix Computations", 8.5), which converge to the
+  // last bits for a 3x3.
+  double s[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      s[i][j] = 0;
+      for (int k = 0; k < 3; ++k) s[i][j] += m.m[k][i] * m.m[k][j];
+    }
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    double off = 0, diag = 0;
+    for (int i = 0; i < 3; ++i) {
+      diag += s[i][i] * s[i][i];
+      for (int j = i + 1; j < 3; ++j) off += s[i][j] * s[i][j];
+    }
+    if (!(off > 1e-32 * diag)) break;
+    for (int p = 0; p < 3; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        if (s[p][q] == 0) continue;
+        const double theta = (s[q][q] - s[p][p]) / (2 * s[p][q]);
+        const double t = (theta >= 0 ? 1 : -1) / (std::fabs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), sn = t * c;
+        for (int k = 0; k < 3; ++k) {  // S <- S J
+          const double a = s[k][p], b = s[k][q];
+          s[k][p] = c * a - sn * b;
+          s[k][q] = sn * a + c * b;
+        }
+        for (int k = 0; k < 3; ++k) {  // S <- Jᵀ S
+          const double a = s[p][k], b = s[q][k];
+          s[p][k] = c * a - sn * b;
+          s[q][k] = sn * a + c * b;
+        }
+      }
+  }
+  const double top = std::max({s[0][0], s[1][1], s[2][2], 0.0});
+  return std::sqrt(top) * (1 + 1e-9);  // the rotations' rounding, generously
+}
+
 namespace {
 // The distance to a box of half extents h about the origin, rounded by r
 // (the box shrunk by r, then r subtracted): exact.
@@ -99,6 +138,9 @@ Reg cone(Emitter& e, const Point& p, double r1, double r2, double h) {
   // The frustum z in [0, h], radius r1 at 0 to r2 at h: the larger of the
   // slanted side's and the caps' signed distances (a bound: exact inside
   // and off the side, shorter than the true distance past the rims).
+  // A cylinder: the exact distance (the rounded cylinder's, rounding 0),
+  // which the side-or-caps maximum is not past the rims.
+  if (r1 == r2) return rounded_cylinder(e, p, r1, h, 0, false);
   const Reg rho = e.length(p[0], p[1]);
   const double slope = (r2 - r1) / h, norm = std::sqrt(1 + slope * slope);
   const Reg side = e.div(e.sub(rho, e.add(e.c(r1), e.mul(e.c(slope), p[2]))), e.c(norm));

@@ -50,6 +50,10 @@ class Emitter {
   Tape& t_;
 };
 
+/// The largest singular value of m's linear part (its greatest stretch),
+/// rounded up: a field of Lipschitz constant L composed with m has L times it.
+double largest_singular_value(const Mat4& m);
+
 // ---- Shapes (their local frames are the scene language's) ----
 /// A box of `size` with edges and corners rounded by r (r <= half the
 /// smallest side), corner at the origin or centred. Exact.
@@ -70,7 +74,7 @@ Reg gyroid(Emitter& e, const Point& p, double period, double thickness);
 // ---- The analytic primitives as fields ----
 Reg sphere(Emitter& e, const Point& p, double r);                         // exact
 Reg box(Emitter& e, const Point& p, const Vec3& lo, const Vec3& hi);      // exact
-Reg cone(Emitter& e, const Point& p, double r1, double r2, double h);    // a bound (exact for r1 = r2)
+Reg cone(Emitter& e, const Point& p, double r1, double r2, double h);    // a bound of Lipschitz constant 1 (exact for r1 = r2)
 Reg torus(Emitter& e, const Point& p, double major, double minor);      // exact
 
 // ---- Operations ----

@@ -20,10 +20,15 @@ inline double hull(double a, double) { return a; }  // a tie of two doubles: the
 inline bool certainly_less(double a, double b) { return a < b; }
 inline bool certainly_less(const Interval& a, const Interval& b) { return a.hi < b.lo; }
 inline bool may_be_zero(double a) { return a == 0; }
+inline bool is_zero(double a) { return a == 0; }
+inline bool is_zero(const Interval& a) { return a.lo == 0 && a.hi == 0; }
 inline bool may_be_zero(const Interval& a) { return a.lo <= 0 && a.hi >= 0; }
 /// Whether floor is constant over the value (no jump).
 inline bool floor_is_flat(double) { return true; }
 inline bool floor_is_flat(const Interval& a) { return std::floor(a.lo) == std::floor(a.hi); }
+/// Whether atan2 may jump over the values (y changes sign where x < 0: its cut).
+inline bool crosses_cut(double, double) { return false; }
+inline bool crosses_cut(const Interval& y, const Interval& x) { return y.lo < 0 && y.hi >= 0 && x.lo < 0; }
 inline double signum_of(double a) { return a > 0 ? 1 : (a < 0 ? -1 : 0); }
 inline Interval signum_of(const Interval& a) {
   if (a.lo > 0) return Interval::point(1);
@@ -101,7 +106,10 @@ Dual<B, N> sqrt(const Dual<B, N>& a) {
   const B s = sqrt(a.v);
   const bool flat = may_be_zero(s);
   const B twice = s + s;
-  return chain(a, s, [&](const B& x) { return flat ? unbounded<B>() : x / twice; });
+  // At 0 the slope is unbounded, unless the argument does not move: sqrt
+  // of a constant 0 (the length of max(q, 0) where every q < 0, inside a
+  // box's distance) is flat, so the gradient of the rest shows.
+  return chain(a, s, [&](const B& x) { return flat ? (is_zero(x) ? B{0} : unbounded<B>()) : x / twice; });
 }
 template <class B, int N>
 Dual<B, N> abs(const Dual<B, N>& a) {
@@ -194,7 +202,8 @@ Dual<B, N> atan2(const Dual<B, N>& y, const Dual<B, N>& x) {
   Dual<B, N> r;
   r.v = atan2(y.v, x.v);
   const B rr = x.v * x.v + y.v * y.v;
-  const bool bad = may_be_zero(rr);
+  // Across the cut atan2 jumps by 2π: no derivative bounds that.
+  const bool bad = may_be_zero(rr) || crosses_cut(y.v, x.v);
   for (size_t i = 0; i < N; ++i) r.d[i] = bad ? unbounded<B>() : (x.v * y.d[i] - y.v * x.d[i]) / rr;
   return r;
 }

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <cstring>
+#include <unordered_map>
+
 namespace raycast::field {
 
 Tape::Tape() {
@@ -74,6 +77,33 @@ bool is_unary(Op op) { return op >= Op::kNeg && !is_binary(op); }
 }  // namespace
 
 void Tape::finish(Reg r) {
+  // Common subexpressions once: an instruction equal to an earlier one
+  // (the same operation on the same registers, after those are merged in
+  // turn) is replaced by it, so a field text that repeats a term (a smooth
+  // minimum names its operands twice) evaluates it once. The same
+  // arithmetic in the same order: the values are the same bits.
+  {
+    std::vector<Reg> canon(code_.size());
+    std::unordered_map<std::string, Reg> seen;
+    for (size_t i = 0; i < code_.size(); ++i) {
+      Instr& in = code_[i];
+      const bool has_a = is_unary(in.op) || is_binary(in.op), has_b = is_binary(in.op);
+      if (has_a) in.a = canon[in.a];
+      if (has_b) in.b = canon[in.b];
+      std::string key(sizeof(Op) + sizeof(int32_t) + 2 * sizeof(Reg) + sizeof(double), '\0');
+      char* k = key.data();
+      std::memcpy(k, &in.op, sizeof(Op));
+      std::memcpy(k + sizeof(Op), &in.n, sizeof(int32_t));
+      const Reg a = has_a ? in.a : 0, b = has_b ? in.b : 0;
+      std::memcpy(k + sizeof(Op) + sizeof(int32_t), &a, sizeof(Reg));
+      std::memcpy(k + sizeof(Op) + sizeof(int32_t) + sizeof(Reg), &b, sizeof(Reg));
+      const double c = in.op == Op::kConst ? in.c : 0;
+      std::memcpy(k + sizeof(Op) + sizeof(int32_t) + 2 * sizeof(Reg), &c, sizeof(double));
+      const auto [it, fresh] = seen.try_emplace(std::move(key), static_cast<Reg>(i));
+      canon[i] = fresh ? static_cast<Reg>(i) : it->second;
+    }
+    r = canon[r];
+  }
   // Only what the result uses stays (folded constants' operands go), in
   // the same order, so every operand still comes before its use.
   std::vector<uint8_t> live(code_.size(), 0);
@@ -87,7 +117,7 @@ void Tape::finish(Reg r) {
   }
   std::vector<Reg> index(code_.size(), 0);
   std::vector<Instr> kept;
-  for (size_t i = 0; i <= r; ++i) {
+  for (size_t i = 0; i <= std::max<size_t>(r, 2); ++i) {  // the inputs always stay
     if (!live[i]) continue;
     Instr in = code_[i];
     in.a = index[in.a];
@@ -117,6 +147,54 @@ Dual<double, 3> Tape::gradient(const Vec3& p) const {
   y.d = {0, 1, 0};
   z.d = {0, 0, 1};
   return eval(x, y, z);
+}
+
+void Tape::bound_cells(const Vec3& lo, const Vec3& hi) {
+  cells_ = {};
+  if (!is_finite(lo) || !is_finite(hi) || !(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z)) return;
+  Cells c;
+  c.lo = lo;
+  c.size = (hi - lo) * (1.0 / kCells);
+  c.bound.resize(static_cast<size_t>(kCells) * kCells * kCells);
+  bool any = false;
+  std::vector<Dual<Interval, 3>> regs(code_.size());
+  for (int k = 0; k < kCells; ++k)
+    for (int j = 0; j < kCells; ++j)
+      for (int i = 0; i < kCells; ++i) {
+        Dual<Interval, 3> p[3];
+        const int idx[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          const double c0 = lo[a] + c.size[a] * idx[a], c1 = lo[a] + c.size[a] * (idx[a] + 1);
+          const double pad = 1e-6 * c.size[a];
+          p[a] = Dual<Interval, 3>::constant(Interval{c0 - pad, c1 + pad});
+          p[a].d[static_cast<size_t>(a)] = Interval::point(1);
+        }
+        // Every register's range finite: the field has no NaN point and no
+        // partly left domain in the cell (whose "whole" an enclosing min
+        // or max could hide from the result's range).
+        regs[0] = p[0];
+        regs[1] = p[1];
+        regs[2] = p[2];
+        bool finite_value = true;
+        for (size_t r = 3; r < code_.size(); ++r) {
+          const Instr& in = code_[r];
+          regs[r] = in.op == Op::kConst ? Dual<Interval, 3>::constant(Interval::point(in.c)) : apply(in, regs.data());
+          finite_value &= std::isfinite(regs[r].v.lo) && std::isfinite(regs[r].v.hi);
+        }
+        const Dual<Interval, 3>& g = regs.back();
+        double sum = 0;
+        for (const Interval& gi : g.d) {
+          const double m = std::max(std::fabs(gi.lo), std::fabs(gi.hi));
+          sum += m * m;
+        }
+        // Rounded up: the square root and the sum of squares are within a few ulps.
+        double l = std::sqrt(sum) * (1 + 1e-12);
+        if (!std::isfinite(l) || !finite_value) l = std::numeric_limits<double>::infinity();
+        l = std::min(l, lipschitz_);
+        any |= std::isfinite(l);
+        c.bound[static_cast<size_t>((k * kCells + j) * kCells + i)] = l;
+      }
+  if (any) cells_ = std::move(c);
 }
 
 std::string Tape::listing() const {

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -91,9 +92,39 @@ class Tape {
   /// The value and gradient at p.
   Dual<double, 3> gradient(const Vec3& p) const;
 
+  // ---- Distance bounds, for sphere tracing (geometry/primitives/implicit) ----
+  /// A Lipschitz constant L proven for the whole field: |f(p) - f(q)| <=
+  /// L |p - q| everywhere (1 for a true distance; the field nodes compose
+  /// theirs), +inf where none is known (an expression, an ellipsoid, a twist).
+  double lipschitz() const { return lipschitz_; }
+  void set_lipschitz(double l) { lipschitz_ = l; }
+
+  /// Lipschitz bounds cell by cell over a box: the box cut into kCells³
+  /// cells, each cell's bound the largest gradient length interval
+  /// arithmetic of the gradient (Dual<Interval, 3>) allows over the cell,
+  /// grown by a relative 1e-6 so that rounding of the ray's points does not
+  /// leave it; +inf where the field may jump or is unbounded there (a
+  /// floor's step, atan2's cut, a division by 0, sqrt at 0), and never more
+  /// than lipschitz(). A field that is continuous with a bounded gradient on
+  /// a convex cell is Lipschitz there with the gradient's largest length.
+  static constexpr int kCells = 8;
+  struct Cells {
+    Vec3 lo{0, 0, 0}, size{0, 0, 0};  // the box's corner and a cell's size
+    std::vector<double> bound;        // kCells³ bounds, x fastest; empty: none
+    double at(int i, int j, int k) const {
+      return bound[static_cast<size_t>((k * kCells + j) * kCells + i)];
+    }
+  };
+  void bound_cells(const Vec3& lo, const Vec3& hi);
+  const Cells& cells() const { return cells_; }
+  /// Whether sphere tracing has anything to step by: a global constant or cells.
+  bool has_bounds() const { return std::isfinite(lipschitz_) || !cells_.bound.empty(); }
+
  private:
   Reg push(const Instr& in);
   std::vector<Instr> code_;
+  double lipschitz_ = std::numeric_limits<double>::infinity();
+  Cells cells_;
 };
 
 /// min and max of doubles propagate NaN, as the intervals' do (std::min's

@@ -33,6 +33,7 @@ MadePrimitive ImplicitShape::make(const PrimitiveArgs& args) {
   if (tape.too_long())
     args.fail("f", fmt::format("the expression compiles to {} operations, more than the {} allowed",
                                tape.size(), Tape::kMaxLength));
+  tape.bound_cells(lo, hi);  // an expression's only bounds: its gradient's, cell by cell
   Primitive prim;
   prim.type = PrimitiveType::kImplicit;
   prim.local_box = {lo, hi};
@@ -147,7 +148,8 @@ void ImplicitShape::intersect(const Primitive& prim, uint32_t id, PrimitiveShape
   if (!std::isfinite(tb)) tb = std::min(tb, t1);
   if (!(ta < tb) || !std::isfinite(ta) || !std::isfinite(tb) || ta > t1 || tb < t0) return;
 
-  const Marcher m{shapes.fields[prim.mesh], o, d};
+  const Tape& tape = shapes.fields[prim.mesh];
+  const Marcher m{tape, o, d};
   const SurfaceRef surface{id, 0};
   bool started = false, inside = false;
   double span_start = 0;
@@ -176,53 +178,145 @@ void ImplicitShape::intersect(const Primitive& prim, uint32_t id, PrimitiveShape
     if (ia != ib) set_state(ib, m.refine(a, b, ia), surface);
   };
 
+  // ---- Root isolation by intervals over [a, b] (a window of the ray, or all of it) ----
   struct Piece {
     double a, b;
     int depth;
   };
-  Piece stack[kMaxDepth + 2];
-  int top = 0, pieces = 0;
-  stack[top++] = {ta, tb, 0};
+  int pieces = 0;
   const double min_width = 1e-13 * (std::fabs(ta) + std::fabs(tb) + (tb - ta));
-  while (top > 0) {
-    const Piece p = stack[--top];
-    if (p.a >= t1 && started) break;  // the rest lies beyond the query; the pieces before are the same
-    ++pieces;
-    if (p.b < t0 && started) {
-      // Wholly before the query: only the state at its end matters.
-      set_state(m.sample(p.b) < 0, p.b, surface);
-      continue;
-    }
-    const Interval r = m.range(p.a, p.b);
-    if (r.is_nan() || r.lo >= 0) {  // no point inside (NaN counts as outside)
-      set_state(false, p.a, surface);
-      continue;
-    }
-    if (r.hi < 0) {
-      set_state(true, p.a, surface);
-      continue;
-    }
-    const Interval s = m.slope(p.a, p.b);
-    const bool monotonic = s.lo > 0 || s.hi < 0;
-    if (!monotonic && !s.is_nan()) {
-      // The mean-value form: f(t) is within max|f'| · (b - a) / 2 of f at
-      // the middle, which proves a sign where the plain range has lost it
-      // to dependency (x - min(x, 1) over a piece is as wide as twice it).
-      const double mid = p.a + 0.5 * (p.b - p.a);
-      const double fm = m.sample(mid);
-      const double reach = std::max(std::fabs(s.lo), std::fabs(s.hi)) * (0.5 * (p.b - p.a)) * (1 + 1e-12);
-      if (std::fabs(fm) > reach) {
-        set_state(fm < 0, p.a, surface);
+  // Returns false when the rest of the ray lies beyond the query.
+  auto isolate = [&](double a0, double b0) {
+    Piece stack[kMaxDepth + 2];
+    int top = 0;
+    stack[top++] = {a0, b0, 0};
+    while (top > 0) {
+      const Piece p = stack[--top];
+      if (p.a >= t1 && started) return false;  // the rest lies beyond the query; the pieces before are the same
+      ++pieces;
+      if (p.b < t0 && started) {
+        // Wholly before the query: only the state at its end matters.
+        set_state(m.sample(p.b) < 0, p.b, surface);
         continue;
       }
+      const Interval r = m.range(p.a, p.b);
+      if (r.is_nan() || r.lo >= 0) {  // no point inside (NaN counts as outside)
+        set_state(false, p.a, surface);
+        continue;
+      }
+      if (r.hi < 0) {
+        set_state(true, p.a, surface);
+        continue;
+      }
+      const Interval s = m.slope(p.a, p.b);
+      const bool monotonic = s.lo > 0 || s.hi < 0;
+      if (!monotonic && !s.is_nan()) {
+        // The mean-value form: f(t) is within max|f'| · (b - a) / 2 of f at
+        // the middle, which proves a sign where the plain range has lost it
+        // to dependency (x - min(x, 1) over a piece is as wide as twice it).
+        const double mid = p.a + 0.5 * (p.b - p.a);
+        const double fm = m.sample(mid);
+        const double reach = std::max(std::fabs(s.lo), std::fabs(s.hi)) * (0.5 * (p.b - p.a)) * (1 + 1e-12);
+        if (std::fabs(fm) > reach) {
+          set_state(fm < 0, p.a, surface);
+          continue;
+        }
+      }
+      if (monotonic || p.depth >= kMaxDepth || p.b - p.a <= min_width || pieces >= kMaxPieces) {
+        settle_by_ends(p.a, p.b);
+        continue;
+      }
+      const double mid = p.a + 0.5 * (p.b - p.a);
+      stack[top++] = {mid, p.b, p.depth + 1};
+      stack[top++] = {p.a, mid, p.depth + 1};
     }
-    if (monotonic || p.depth >= kMaxDepth || p.b - p.a <= min_width || pieces >= kMaxPieces) {
-      settle_by_ends(p.a, p.b);
-      continue;
+    return true;
+  };
+
+  if (!tape.has_bounds()) {
+    // No distance bound: intervals all the way.
+    isolate(ta, tb);
+  } else {
+    // ---- Sphere tracing where a distance bound is proven ----
+    // Hart, "Sphere tracing" (1996): with |f(p) - f(q)| <= L |p - q|, no
+    // surface is within |f(p)| / L of p. The bound is the tape's, in its
+    // own (local) frame, so a step in t is |f| / (L |d|) with d the local
+    // direction: a non-uniform transform above the primitive is in |d|
+    // (it scales the step by the inverse map's stretch along the ray, never
+    // more than its largest singular value allows). The cells' bounds hold
+    // in their cells only, so steps stop at cell walls (a 3-D DDA over the
+    // kCells³ grid, Amanatides & Woo 1987). Where the steps get short (a
+    // surface or a near miss ahead), a window of the ray goes to the
+    // interval isolation, which finds every crossing there and refines it.
+    const double global = tape.lipschitz();
+    const Tape::Cells& cells = tape.cells();
+    const bool grid = !cells.bound.empty();
+    const double dn = length(d);
+    const double window = (tb - ta) / 32, short_step = window / 16;
+    int cell[3] = {0, 0, 0}, dir[3] = {0, 0, 0};
+    double next[3] = {kInf, kInf, kInf}, delta[3] = {kInf, kInf, kInf};
+    // The cell of the point at t, and the t where the ray leaves it on each axis.
+    auto locate = [&](double t) {
+      const Vec3 p = o + t * d;
+      for (int a = 0; a < 3; ++a) {
+        const int c = static_cast<int>(std::floor((p[a] - cells.lo[a]) / cells.size[a]));
+        cell[a] = std::clamp(c, 0, Tape::kCells - 1);
+        dir[a] = d[a] > 0 ? 1 : (d[a] < 0 ? -1 : 0);
+        if (dir[a] == 0) continue;
+        const double wall = cells.lo[a] + cells.size[a] * (cell[a] + (dir[a] > 0 ? 1 : 0));
+        next[a] = (wall - o[a]) / d[a];
+        delta[a] = cells.size[a] / std::fabs(d[a]);
+      }
+    };
+    if (grid) locate(ta);
+    int steps = 0;
+    constexpr int kMaxSteps = 4096;
+    double t = ta;
+    while (t < tb) {
+      if (t >= t1 && started) break;
+      double limit = tb, lip = global;
+      if (grid) {
+        // Step the DDA to the cell holding t.
+        for (;;) {
+          int a = 0;
+          if (next[1] < next[a]) a = 1;
+          if (next[2] < next[a]) a = 2;
+          if (next[a] > t) break;
+          cell[a] += dir[a];
+          next[a] += delta[a];
+          if (cell[a] < 0 || cell[a] >= Tape::kCells) {  // left the grid by rounding: find the cell again
+            locate(t);
+            for (int k = 0; k < 3; ++k)
+              if (next[k] <= t) next[k] = std::nextafter(t, kInf);
+            break;
+          }
+        }
+        limit = std::min({tb, next[0], next[1], next[2]});
+        lip = std::min(lip, cells.at(cell[0], cell[1], cell[2]));
+      }
+      if (++steps > kMaxSteps) {  // a long crawl: the intervals take the rest
+        if (!isolate(t, tb)) break;
+        t = tb;
+        break;
+      }
+      const double f = m.sample(t);
+      // The step, shortened by a relative 1e-9 against the rounding of f and L.
+      const double step = std::fabs(f) / (lip * dn) * (1 - 1e-9);
+      if (std::isfinite(lip) && std::isfinite(f) && f != 0 && step >= short_step) {
+        set_state(f < 0, t, surface);
+        t = std::min(t + step, limit);
+        continue;
+      }
+      if (std::isfinite(lip) && std::isfinite(f) && f != 0 && t + step >= limit) {
+        set_state(f < 0, t, surface);  // the step reaches the cell's wall
+        t = limit;
+        continue;
+      }
+      // Short steps: a surface or a near miss ahead, or no bound in this cell.
+      const double end = std::min(tb, t + window);
+      if (!isolate(t, end)) break;
+      t = end;
     }
-    const double mid = p.a + 0.5 * (p.b - p.a);
-    stack[top++] = {mid, p.b, p.depth + 1};
-    stack[top++] = {p.a, mid, p.depth + 1};
   }
   if (started && inside) append_clipped({span_start, tb, start_ref, SurfaceRef{id, 1 + fb}}, t0, t1, tol, out);
 }
