@@ -45,7 +45,7 @@ template <>
 inline Interval unbounded<Interval>() {
   return Interval::whole();
 }
-inline double pow_int(double a, int n) { return std::pow(a, n); }
+inline double pow_int(double a, int n) { return n >= 0 ? small_pow(a, n) : 1 / small_pow(a, -n); }
 
 template <class B, int N>
 struct Dual {

@@ -127,13 +127,34 @@ inline Interval log(const Interval& a) {
   return interval_detail::out(std::log(a.lo), std::log(a.hi), interval_detail::kLibm);
 }
 /// x^n for an integer n (x·x·…: even powers are never negative).
+/// a^n for n >= 0, by multiplication for the small powers (libm's pow costs
+/// some 50 ns; a² is one correctly rounded product, a³ within 2 ulps).
+inline double small_pow(double a, int n) {
+  switch (n) {
+    case 0:
+      return 1;
+    case 1:
+      return a;
+    case 2:
+      return a * a;
+    case 3:
+      return a * a * a;
+    case 4: {
+      const double s = a * a;
+      return s * s;
+    }
+    default:
+      return std::pow(a, n);
+  }
+}
+
 inline Interval pow_int(const Interval& a, int n) {
   using interval_detail::kLibm;
   using interval_detail::out;
   if (a.is_nan()) return a;
   if (n == 0) return Interval::point(1);
   if (n < 0) return Interval::point(1) / pow_int(a, -n);
-  const double l = std::pow(a.lo, n), h = std::pow(a.hi, n);
+  const double l = small_pow(a.lo, n), h = small_pow(a.hi, n);  // within 2 ulps, under kLibm
   if (n % 2 == 1) return out(l, h, kLibm);
   if (a.lo >= 0) return out(l, h, kLibm);
   if (a.hi <= 0) return out(h, l, kLibm);

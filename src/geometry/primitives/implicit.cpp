@@ -97,6 +97,7 @@ struct Marcher {
         x[k].d[0] = d[k];
       }
       const Dual<double, 1> g = tape.eval(x[0], x[1], x[2]);
+      if (g.v == 0) return t;
       if ((g.v < 0) == a_inside)
         a = t;
       else
@@ -106,7 +107,9 @@ struct Marcher {
       if (!(next > a && next < b)) return t;  // the bracket is down to adjacent doubles
       const double step = std::fabs(next - t);
       t = next;
-      if (step <= 2e-16 * std::fabs(t)) break;
+      // A few ulps of t: the rest is the field's rounding (2e-16 |t| was
+      // below one ulp, so the bracket was halved down to adjacent doubles).
+      if (step <= 1e-15 * std::fabs(t)) break;
     }
     return t;
   }
@@ -252,7 +255,7 @@ void ImplicitShape::intersect(const Primitive& prim, uint32_t id, PrimitiveShape
     const Tape::Cells& cells = tape.cells();
     const bool grid = !cells.bound.empty();
     const double dn = length(d);
-    const double window = (tb - ta) / 32, short_step = window / 16;
+    const double window = (tb - ta) / 8, short_step = window / 4;
     int cell[3] = {0, 0, 0}, dir[3] = {0, 0, 0};
     double next[3] = {kInf, kInf, kInf}, delta[3] = {kInf, kInf, kInf};
     // The cell of the point at t, and the t where the ray leaves it on each axis.
