@@ -192,7 +192,7 @@ void Tape::bound_cells(const Vec3& lo, const Vec3& hi) {
         if (!std::isfinite(l) || !finite_value) l = std::numeric_limits<double>::infinity();
         l = std::min(l, lipschitz_);
         any |= std::isfinite(l);
-        c.bound[static_cast<size_t>((k * kCells + j) * kCells + i)] = l;
+        c.bound[(static_cast<size_t>(k) * kCells + static_cast<size_t>(j)) * kCells + static_cast<size_t>(i)] = l;
       }
   if (any) cells_ = std::move(c);
 }

@@ -112,7 +112,7 @@ class Tape {
     Vec3 lo{0, 0, 0}, size{0, 0, 0};  // the box's corner and a cell's size
     std::vector<double> bound;        // kCells³ bounds, x fastest; empty: none
     double at(int i, int j, int k) const {
-      return bound[static_cast<size_t>((k * kCells + j) * kCells + i)];
+      return bound[(static_cast<size_t>(k) * kCells + static_cast<size_t>(j)) * kCells + static_cast<size_t>(i)];
     }
   };
   void bound_cells(const Vec3& lo, const Vec3& hi);
