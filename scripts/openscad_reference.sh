@@ -17,7 +17,7 @@ command -v openscad >/dev/null || { echo "openscad_reference: openscad is not in
 command -v python3 >/dev/null || { echo "openscad_reference: python3 is needed" >&2; exit 1; }
 
 declare -A EXCEPTIONS=(
-  [polyhedron_inside_out]="faces listed counter-clockwise seen from outside: openscad's STL of a lone polyhedron keeps them, so its divergence-theorem volume is negative; raycast weighs the solid they enclose (as CGAL does under any boolean) and warns"
+  [polyhedron_inside_out]="faces listed counter-clockwise seen from outside: openscad's STL of a lone polyhedron keeps them, so its divergence-theorem volume is negative, while raycast weighs the solid they enclose (as CGAL does under any boolean) and warns"
 )
 
 tmp=$(mktemp -d)

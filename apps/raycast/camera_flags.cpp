@@ -211,7 +211,7 @@ void add_camera_options(CLI::App* cmd, CameraFlags& flags, std::string& size) {
       },
       "Image size WIDTH,HEIGHT (OpenSCAD's spelling of --size)");
   std::string names;
-  for (const Scheme& s : kSchemes) names += (names.empty() ? "" : "|") + std::string(s.name);
+  for (const Scheme& s : kSchemes) names += (names.empty() ? "" : ", ") + std::string(s.name);
   cmd->add_option("--colorscheme", flags.colorscheme, "OpenSCAD's colours: " + names);
 }
 

@@ -20,6 +20,33 @@ struct Sample {
 
 }  // namespace
 
+bool has_solid(const CsgTree& tree, const Box& loose) {
+  if (tree.nodes.empty()) return false;
+  if (!loose.bounded()) return true;  // an unbounded part (a half-space) is not empty
+  CsgEvaluator eval;
+  const Vec3 size = loose.size();
+  const double margin = 0.01 * std::max({size.x, size.y, size.z, 1e-300});
+  // Passes over ever finer subgrids of the kCoarse x kCoarse grid (steps
+  // 64, 32, ..., 1 cells; a third more rays than one pass for an empty
+  // solid, which has to be looked at everywhere anyway).
+  for (int step = kCoarse / 2; step >= 1; step /= 2)
+    for (int axis = 0; axis < 3; ++axis) {
+      const int ua = (axis + 1) % 3, va = (axis + 2) % 3;
+      const double du = size[ua] / kCoarse, dv = size[va] / kCoarse;
+      for (int i = step / 2; i < kCoarse; i += step)
+        for (int j = step / 2; j < kCoarse; j += step) {
+          Vec3 o, d;
+          o[axis] = loose.lo[axis] - margin;
+          o[ua] = loose.lo[ua] + (i + 0.5) * du;
+          o[va] = loose.lo[va] + (j + 0.5) * dv;
+          d[axis] = 1;
+          Span hit;
+          if (eval.first_hit(tree, RayD{o, d, 0, kInf}, hit)) return true;
+        }
+    }
+  return false;
+}
+
 Box tight_bounds(const CsgTree& tree, const Box& loose) {
   if (!loose.bounded()) return loose;
   CsgEvaluator eval;

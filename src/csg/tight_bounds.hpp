@@ -16,4 +16,10 @@ namespace raycast {
 /// of the box between two grid rays can be missed. Empty when no ray hits.
 Box tight_bounds(const CsgTree& tree, const Box& loose);
 
+/// Whether any of tight_bounds' coarse rays (128 x 128 along each axis)
+/// meets the solid, answered at the first that does: the same emptiness
+/// test as tight_bounds(tree, loose).empty(), at the cost of one ray for
+/// most solids (coarse subgrids are cast first, from the middle out).
+bool has_solid(const CsgTree& tree, const Box& loose);
+
 }  // namespace raycast

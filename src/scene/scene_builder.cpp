@@ -80,7 +80,7 @@ void SceneBuilder::warn_if_empty() {
     return c.kind == CsgKind::kIntersection || c.kind == CsgKind::kDifference;
   });
   if (cut == tree.nodes.end() || !tree.nodes[0].box.bounded() || !out_.bounds.bounded) return;
-  if (!tight_bounds(tree, tree.nodes[0].box).empty()) return;
+  if (has_solid(tree, tree.nodes[0].box)) return;
   for (const scad::Node& n : ast_.nodes)
     if (n.name == "intersection" || n.name == "difference") {
       first = &n;

@@ -139,7 +139,7 @@ TEST(OpenscadCamera, UsageErrorsNameTheFlag) {
       {"--camera=0,0,0,55,0,25,0", "gimbal distance"},
       {"--imgsize=640x480", "--imgsize: expected WIDTH,HEIGHT"},
       {"--imgsize=0,10", "--imgsize: expected WIDTH,HEIGHT"},
-      {"--projection=x", "--projection: expected perspective or ortho"},
+      {"--projection=x", "--projection: expected perspective, ortho, p, o or orthogonal, found 'x'"},
       {"--colorscheme=Neon", "--colorscheme: unknown scheme 'Neon'"},
   };
   for (const Bad& b : bad) {

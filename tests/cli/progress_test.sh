@@ -9,8 +9,8 @@ src=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
-# About a second of work on one thread (the bar's first frame comes at 0.1 s).
-job="$raycast render $src/examples/ujoint.csg --size 320x240 --aa grid --samples 16 --threads 1 -o $tmp/a.png"
+# A second or more of work on one thread (the bar's first frame comes at 0.1 s, the time left after 0.3 s).
+job="$raycast render $src/examples/ujoint.csg --size 320x240 --aa grid --samples 64 --threads 1 -o $tmp/a.png"
 TERM=xterm script -qec "$job" /dev/null >"$tmp/tty.txt" 2>&1 || { echo "render under script failed"; cat "$tmp/tty.txt"; exit 1; }
 grep -qE 'render \[#*\.*\] +[0-9]+%' "$tmp/tty.txt" || { echo "no progress bar on a terminal:"; cat -v "$tmp/tty.txt"; fail=1; }
 grep -q ' left' "$tmp/tty.txt" || { echo "no time left on the bar:"; cat -v "$tmp/tty.txt"; fail=1; }

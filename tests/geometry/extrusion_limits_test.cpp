@@ -64,9 +64,13 @@ TEST(ExtrusionLimits, ScaleZeroEndsInAnApex) {
 }
 
 TEST(ExtrusionLimits, ScaleZeroInOneAxisEndsInARidge) {
-  // The cross-section shrinks linearly in one axis: area · h / 2.
+  // The cross-section shrinks linearly in one axis: area · h / 2 — where
+  // the side faces stay planar (a rectangle: edges along the axes). A
+  // general quadrilateral's sides twist, and OpenSCAD's mesh of one slice
+  // cuts each side into two triangles, whose volume is not the ruled one
+  // (the corpus compares that case with openscad's own STL).
   for (const Vec2 scale : {Vec2{0, 1}, Vec2{1, 0}}) {
-    for (const auto& loop : {centred_square(4), std::vector<Vec2>{{0, 0}, {5, 0}, {4, 3}, {1, 4}}}) {
+    for (const auto& loop : {centred_square(4), std::vector<Vec2>{{2, 1}, {5, 1}, {5, 4}, {2, 4}}}) {
       const MeshData m = openscad_linear_extrude_mesh({loop}, 4, false, scale, 1);
       expect_watertight(m);
       EXPECT_NEAR(mesh_volume(m), area(loop) * 4 / 2, 1e-12 * area(loop) * 4);

@@ -29,7 +29,9 @@ TEST_P(OpenscadLenient, WarnsWithItsLocationAndSkips) {
   const Scene scene = Scene::from_string(c.text, "bad.csg");
   // One warning; an empty result also says the whole model is empty.
   ASSERT_FALSE(scene.warnings().empty());
-  if (!c.empty) EXPECT_EQ(scene.warnings().size(), 1u) << scene.warnings().back();
+  if (!c.empty) {
+    EXPECT_EQ(scene.warnings().size(), 1u) << scene.warnings().back();
+  }
   EXPECT_EQ(scene.warnings()[0].rfind(c.warning, 0), 0u) << scene.warnings()[0];
   if (c.empty) {
     EXPECT_TRUE(scene.bounds().empty || scene.segments(Ray{{0.5, 0.5, -10}, {0, 0, 1}}).empty());
@@ -37,8 +39,9 @@ TEST_P(OpenscadLenient, WarnsWithItsLocationAndSkips) {
     // The cube(5) is all that is left: a ray along z through it, and none
     // through where the skipped object would be.
     ASSERT_FALSE(scene.bounds().empty);
-    EXPECT_NEAR(scene.bounds().hi.x, 5, 1e-12);
-    EXPECT_NEAR(scene.bounds().hi.z, 5, 1e-12);
+    // (bounds are padded by a relative 1e-8 for rounding)
+    EXPECT_NEAR(scene.bounds().hi.x, 5, 1e-7);
+    EXPECT_NEAR(scene.bounds().hi.z, 5, 1e-7);
     const std::vector<Segment> through = scene.segments(Ray{{0.5, 0.5, -10}, {0, 0, 1}});
     ASSERT_EQ(through.size(), 1u);
     EXPECT_NEAR(through[0].in.t, 10, 1e-9);
