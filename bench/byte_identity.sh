@@ -2,7 +2,10 @@
 # Byte-identity check for refactoring without a change in behaviour (issue 18):
 # runs a fixed set of commands and prints the SHA-256 of every output, so that
 # two builds can be compared. bench/byte_identity.sha256 holds the list that
-# commit 5528525 gives (Release, GCC 12, x86-64 without -march=native).
+# commit 33a3b48 gives (Release, GCC 12, x86-64 without -march=native): 5528525's
+# list but for the 24 renders and drawings of .csg scenes without a camera,
+# which issue 28 frames with OpenSCAD's 22.5° field of view (at --fov 45 they
+# are 5528525's bytes).
 #
 #   bench/byte_identity.sh [RAYCAST] > /tmp/now.sha256
 #   diff bench/byte_identity.sha256 /tmp/now.sha256 && echo identical
