@@ -20,9 +20,6 @@
 #include "cli.hpp"
 #include "sdl_library.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/lsan_interface.h>
-#endif
 
 namespace raycast::cli {
 
@@ -84,25 +81,6 @@ double fill_seconds(std::vector<uint32_t>& pixels, int repeats) {
 
 // ---- the window -------------------------------------------------------
 
-template <class F>
-void outside_leak_check(F&& f) {
-#if defined(__SANITIZE_ADDRESS__)
-  const __lsan::ScopedDisabler disabled;
-#endif
-  f();
-}
-
-struct SdlSession {
-  SdlSession() {
-    sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
-    if (sdl().Init(SDL_INIT_VIDEO) != 0)
-      throw Error(fmt::format("maze: cannot open a window: {} (is DISPLAY set?)", sdl().GetError()));
-  }
-  ~SdlSession() { sdl().Quit(); }
-  SdlSession(const SdlSession&) = delete;
-  SdlSession& operator=(const SdlSession&) = delete;
-};
-
 // A door the player opened: it opens, waits, and closes when the doorway is clear.
 struct MovingDoor {
   int i, j;
@@ -140,7 +118,7 @@ void draw_minimap(const Map& map, const View& v, maze::Frame& frame) {
 
 void play(Map map, View view, int width, int height) {
   outside_leak_check([&] {
-    SdlSession session;
+    const SdlSession session("maze");
     struct Deleter {
       void operator()(SDL_Window* w) const { sdl().DestroyWindow(w); }
       void operator()(SDL_Renderer* r) const { sdl().DestroyRenderer(r); }

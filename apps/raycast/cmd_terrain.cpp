@@ -22,9 +22,6 @@
 #include "progress.hpp"
 #include "sdl_library.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/lsan_interface.h>
-#endif
 
 namespace raycast::cli {
 
@@ -128,36 +125,13 @@ double memset_seconds(std::vector<uint32_t>& pixels, int width, int height, int 
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-template <class F>
-void outside_leak_check(F&& f) {
-#if defined(__SANITIZE_ADDRESS__)
-  const __lsan::ScopedDisabler disabled;
-#endif
-  f();
-}
-
-struct SdlDeleter {
-  void operator()(SDL_Window* w) const { sdl().DestroyWindow(w); }
-  void operator()(SDL_Renderer* r) const { sdl().DestroyRenderer(r); }
-  void operator()(SDL_Texture* t) const { sdl().DestroyTexture(t); }
-};
-
 // The fly-over window: W/S or Up/Down fly forward and back, A/D or
 // Left/Right turn, Q/E or PageUp/PageDown climb and sink, the mouse dragged
 // looks around, the wheel sets the speed, X switches exact mode, R returns
 // home, Esc quits. The frame rate is in the title.
 void play(const Terrain& terrain, const TerrainCamera& home, TerrainRenderOptions ro, const std::string& name,
           int frames, bool json) {
-  struct Session {
-    Session() {
-      sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
-      if (sdl().Init(SDL_INIT_VIDEO) != 0)
-        throw Error(fmt::format("terrain: cannot open a window: {} (is DISPLAY set?)", sdl().GetError()));
-    }
-    ~Session() { sdl().Quit(); }
-    Session(const Session&) = delete;
-    Session& operator=(const Session&) = delete;
-  } session;
+  const SdlSession session("terrain");
   std::unique_ptr<SDL_Window, SdlDeleter> window(sdl().CreateWindow("raycast terrain", SDL_WINDOWPOS_CENTERED,
                                                                     SDL_WINDOWPOS_CENTERED, ro.width,
                                                                     ro.height, SDL_WINDOW_SHOWN));

@@ -18,28 +18,12 @@
 #include "sdl_library.hpp"
 #include "view_worker.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/lsan_interface.h>
-#endif
 
 namespace raycast::cli {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// The X11 and D-Bus libraries that SDL loads keep allocations for the life
-// of the process, and SDL_Quit unloads them, which leaves LeakSanitizer
-// reports it cannot even name. In sanitizer builds, what the event loop's
-// thread allocates while SDL is open is not leak-checked; the render worker
-// and the rest of raycast still are.
-template <class F>
-void outside_leak_check(F&& f) {
-#if defined(__SANITIZE_ADDRESS__)
-  const __lsan::ScopedDisabler disabled;
-#endif
-  f();
-}
 
 struct ViewCliOptions {
   std::string scene;
@@ -62,28 +46,6 @@ const char* mode_name(ViewMode m) {
   }
   return "";
 }
-
-// SDL_Init/SDL_Quit, and the window's resources, released in reverse order.
-struct SdlSession {
-  SdlSession() {
-    // Ctrl-C stays raycast's (g_interrupted), not an SDL_QUIT event.
-    sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
-    if (sdl().Init(SDL_INIT_VIDEO) != 0)
-      throw Error(fmt::format("view: cannot open a window: {} (is DISPLAY set?)", sdl().GetError()));
-  }
-  ~SdlSession() { sdl().Quit(); }
-  SdlSession(const SdlSession&) = delete;
-  SdlSession& operator=(const SdlSession&) = delete;
-};
-struct WindowDeleter {
-  void operator()(SDL_Window* w) const { sdl().DestroyWindow(w); }
-};
-struct RendererDeleter {
-  void operator()(SDL_Renderer* r) const { sdl().DestroyRenderer(r); }
-};
-struct TextureDeleter {
-  void operator()(SDL_Texture* t) const { sdl().DestroyTexture(t); }
-};
 
 class Viewer {
  public:
@@ -447,9 +409,9 @@ class Viewer {
   Stamp stamp_;
   ViewFrame last_frame_;
   uint32_t frame_event_;
-  std::unique_ptr<SDL_Window, WindowDeleter> window_;
-  std::unique_ptr<SDL_Renderer, RendererDeleter> renderer_;
-  std::unique_ptr<SDL_Texture, TextureDeleter> texture_;
+  std::unique_ptr<SDL_Window, SdlDeleter> window_;
+  std::unique_ptr<SDL_Renderer, SdlDeleter> renderer_;
+  std::unique_ptr<SDL_Texture, SdlDeleter> texture_;
   int texture_w_ = 0, texture_h_ = 0;
   RenderWorker worker_;  // last: destroyed first, while the window still exists
 };
@@ -470,7 +432,7 @@ void run_view(const ViewCliOptions& opt) {
   Scene scene = load_scene(opt.scene, camera_flags.colorscheme);
   const Camera camera = choose_camera(scene, static_cast<double>(width) / height, camera_flags);
   outside_leak_check([&] {
-    const SdlSession sdl;
+    const SdlSession session("view");
     Viewer viewer(opt, std::move(scene), camera, width, height);
     if (opt.orbit)
       viewer.run_orbit(opt.frames, opt.json);

@@ -17,9 +17,6 @@
 #include "sdl_library.hpp"
 #include "view_worker.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/lsan_interface.h>
-#endif
 #include "cli_errors.hpp"
 #include "progress.hpp"
 
@@ -106,21 +103,6 @@ struct Warnings {
   }
 };
 
-// SDL and the X libraries keep allocations to the end of the process (as in raycast terrain).
-template <typename F>
-void outside_leak_check(F&& f) {
-#if defined(__SANITIZE_ADDRESS__)
-  const __lsan::ScopedDisabler disabled;
-#endif
-  f();
-}
-
-struct SdlDeleter {
-  void operator()(SDL_Window* w) const { sdl().DestroyWindow(w); }
-  void operator()(SDL_Renderer* r) const { sdl().DestroyRenderer(r); }
-  void operator()(SDL_Texture* t) const { sdl().DestroyTexture(t); }
-};
-
 const char* mode_name(Mode m) {
   switch (m) {
     case Mode::kComposite: return "composite";
@@ -143,16 +125,7 @@ const char* mode_name(Mode m) {
 // full size. With frames > 0: that many full-size frames of an orbit of one
 // degree a frame, without waiting for input, and the frame rate printed.
 void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::string& name, int frames, bool json) {
-  struct Session {
-    Session() {
-      sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
-      if (sdl().Init(SDL_INIT_VIDEO) != 0)
-        throw Error(fmt::format("volume: cannot open a window: {} (is DISPLAY set?)", sdl().GetError()));
-    }
-    ~Session() { sdl().Quit(); }
-    Session(const Session&) = delete;
-    Session& operator=(const Session&) = delete;
-  } session;
+  const SdlSession session("volume");
   const int width = ro.width, height = ro.height;
   std::unique_ptr<SDL_Window, SdlDeleter> window(sdl().CreateWindow(
       "raycast volume", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED, width, height, SDL_WINDOW_SHOWN));

@@ -1,6 +1,7 @@
 #include "sdl_library.hpp"
 
 #include <dlfcn.h>
+#include <cstdlib>
 #include <fmt/format.h>
 
 #include <raycast/error.hpp>
@@ -55,5 +56,19 @@ const SdlLibrary& sdl() {
   static const SdlLibrary library = open_sdl();  // thread-safe; a failure is retried next call
   return library;
 }
+
+SdlSession::SdlSession(const char* command) {
+  // With no display to open SDL tries its other video drivers, some of
+  // which wait rather than fail: say so at once (SDL_VIDEODRIVER still
+  // chooses a driver for those who set it, e.g. offscreen).
+  if (!std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY") && !std::getenv("SDL_VIDEODRIVER"))
+    throw Error(fmt::format("{}: cannot open a window: no display (DISPLAY and WAYLAND_DISPLAY are not set)",
+                            command));
+  sdl().SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
+  if (sdl().Init(SDL_INIT_VIDEO) != 0)
+    throw Error(fmt::format("{}: cannot open a window: {} (is DISPLAY set?)", command, sdl().GetError()));
+}
+
+SdlSession::~SdlSession() { sdl().Quit(); }
 
 }  // namespace raycast::cli
