@@ -682,7 +682,16 @@ Volume read_nrrd(const std::string& file, const ReadOptions& options) {
     std::vector<double> v;
     std::istringstream ss(sp->value);
     std::string tok;
-    while (ss >> tok) v.push_back(lower(tok) == "nan" ? 1.0 : numbers(file, sp->line, "spacings", tok).at(0));
+    while (ss >> tok) {
+      if (lower(tok) == "nan") {
+        v.push_back(1.0);
+        continue;
+      }
+      // A token the number scanner reads as nothing (",", "()") is an error, not an empty vector's front.
+      const std::vector<double> n = numbers(file, sp->line, "spacings", tok);
+      if (n.size() != 1) fail(file, fmt::format("spacings: expected a number, found '{}'", tok), sp->line);
+      v.push_back(n[0]);
+    }
     if (v.size() != static_cast<size_t>(dims))
       fail(file, fmt::format("spacings: expected {} numbers, found {}", dims, v.size()), sp->line);
     a = {{{v[0], 0, 0, 0}, {0, v[1], 0, 0}, {0, 0, v[2], 0}}};

@@ -52,6 +52,10 @@ target_link_libraries(raycast_fuzzlib PUBLIC nlohmann_json::nlohmann_json)
 set(RAYCAST_GDCM_INCLUDES "-isystem" "${RAYCAST_GDCM_INCLUDE}")
 set_source_files_properties(${RAYCAST_ROOT}/src/volume/dicom.cpp PROPERTIES COMPILE_OPTIONS "${RAYCAST_GDCM_INCLUDES}")
 
+# The OpenEXR writer (src/io/exr.cpp): OpenEXR's headers and library (not instrumented).
+find_package(OpenEXR CONFIG REQUIRED)
+target_link_libraries(raycast_fuzzlib PUBLIC OpenEXR::OpenEXR)
+
 foreach(target fuzz_scene fuzz_png fuzz_csg fuzz_mesh fuzz_revolve fuzz_maze fuzz_volume)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${FUZZ_FLAGS} -fsanitize=fuzzer)
