@@ -43,7 +43,8 @@ namespace {
 constexpr double kOpenscadFov = 22.5;  // degrees, vertical
 
 // Comma-separated finite numbers; throws UsageError naming `flag`.
-std::vector<double> parse_numbers(const std::string& text, const std::string& flag, const std::string& expected) {
+std::vector<double> parse_numbers(const std::string& text, const std::string& flag,
+                                  const std::string& expected) {
   std::vector<double> v;
   size_t pos = 0;
   while (pos <= text.size()) {
@@ -83,7 +84,7 @@ Vec3 rotate_z(const Vec3& p, double deg) {
 // Z up, unless the view is straight up or down.
 Vec3 z_up_for(const Vec3& eye, const Vec3& center) {
   return length(cross(center - eye, Vec3{0, 0, 1})) > 1e-9 * length(center - eye) ? Vec3{0, 0, 1}
-                                                                                   : Vec3{0, 1, 0};
+                                                                                  : Vec3{0, 1, 0};
 }
 
 // OpenSCAD's viewpoint variables, as a model sets them (or their defaults).
@@ -162,7 +163,9 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 bool is_scad(const std::string& path) { return lower_extension(path) == ".scad"; }
-bool has_openscad_extension(const std::string& path) { return is_scad(path) || lower_extension(path) == ".csg"; }
+bool has_openscad_extension(const std::string& path) {
+  return is_scad(path) || lower_extension(path) == ".csg";
+}
 
 // OpenSCAD's colour schemes (its color-schemes/render/*.json): the
 // background and the front face colour, sRGB.
@@ -171,11 +174,11 @@ struct Scheme {
   uint32_t background, face;
 };
 constexpr Scheme kSchemes[] = {
-    {"Cornfield", 0xffffe5, 0xf9d72c},   {"Metallic", 0xaaaaff, 0xddddff},
-    {"Sunset", 0xaa4444, 0xffaaaa},      {"Starnight", 0x000000, 0xffffe0},
-    {"BeforeDawn", 0x333333, 0xcccccc},  {"Nature", 0xfafafa, 0x16a085},
-    {"DeepOcean", 0x333333, 0xeeeeee},   {"Solarized", 0xfdf6e3, 0xb58800},
-    {"Tomorrow", 0xf8f8f8, 0x4271ae},    {"Tomorrow Night", 0x1d1f21, 0x81a2be},
+    {"Cornfield", 0xffffe5, 0xf9d72c},  {"Metallic", 0xaaaaff, 0xddddff},
+    {"Sunset", 0xaa4444, 0xffaaaa},     {"Starnight", 0x000000, 0xffffe0},
+    {"BeforeDawn", 0x333333, 0xcccccc}, {"Nature", 0xfafafa, 0x16a085},
+    {"DeepOcean", 0x333333, 0xeeeeee},  {"Solarized", 0xfdf6e3, 0xb58800},
+    {"Tomorrow", 0xf8f8f8, 0x4271ae},   {"Tomorrow Night", 0x1d1f21, 0x81a2be},
     {"Monotone", 0xffffe5, 0xf9d72c},
 };
 
@@ -199,14 +202,16 @@ void add_camera_options(CLI::App* cmd, CameraFlags& flags, std::string& size) {
   cmd->add_option("--fov", flags.fov,
                   "Vertical field of view, degrees (perspective; default 22.5 for .scad/.csg as in OpenSCAD, "
                   "else 45)");
-  cmd->add_flag("--viewall", flags.viewall, "Move the eye back until the whole model is in view (OpenSCAD's)");
+  cmd->add_flag("--viewall", flags.viewall,
+                "Move the eye back until the whole model is in view (OpenSCAD's)");
   cmd->add_flag("--autocenter", flags.autocenter, "Look at the centre of the model's box (OpenSCAD's)");
   cmd->add_option_function<std::string>(
       "--imgsize",
       [&size](const std::string& v) {
         const std::vector<double> n = parse_numbers(v, "--imgsize", "WIDTH,HEIGHT");
         if (n.size() != 2 || n[0] < 1 || n[1] < 1 || n[0] != std::floor(n[0]) || n[1] != std::floor(n[1]))
-          throw UsageError(fmt::format("--imgsize: expected WIDTH,HEIGHT (positive integers), found '{}'", v));
+          throw UsageError(
+              fmt::format("--imgsize: expected WIDTH,HEIGHT (positive integers), found '{}'", v));
         size = fmt::format("{}x{}", static_cast<long long>(n[0]), static_cast<long long>(n[1]));
       },
       "Image size WIDTH,HEIGHT (OpenSCAD's spelling of --size)");
@@ -226,29 +231,32 @@ std::string projection_name(const std::string& p) {
 void check_camera_flags(const CameraFlags& flags) {
   const std::string p = projection_name(flags.projection);
   if (p != "" && p != "perspective" && p != "ortho")
-    throw UsageError(
-        fmt::format("--projection: expected perspective or ortho (or OpenSCAD's p, o), found '{}'", flags.projection));
+    throw UsageError(fmt::format(
+        "--projection: expected perspective or ortho (or OpenSCAD's p, o), found '{}'", flags.projection));
   if (flags.fov != 0 && !(flags.fov > 0 && flags.fov < 180))
     throw UsageError("--fov: expected an angle between 0 and 180");
   if (!flags.camera.empty()) {
     const size_t n = parse_numbers(flags.camera, "--camera", "6 or 7 numbers").size();
     if (n != 6 && n != 7)
-      throw UsageError(fmt::format("--camera: expected EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z (6 numbers) "
-                                   "or OpenSCAD's TX,TY,TZ,RX,RY,RZ,DIST (7), found {} numbers",
-                                   n));
+      throw UsageError(
+          fmt::format("--camera: expected EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z (6 numbers) "
+                      "or OpenSCAD's TX,TY,TZ,RX,RY,RZ,DIST (7), found {} numbers",
+                      n));
   }
   if (!flags.colorscheme.empty() && !colorscheme_colors(flags.colorscheme))
-    throw UsageError(fmt::format("--colorscheme: unknown scheme '{}' (OpenSCAD's: Cornfield, Metallic, Sunset, "
-                                 "Starnight, BeforeDawn, Nature, DeepOcean, Solarized, Tomorrow, Tomorrow "
-                                 "Night, Monotone)",
-                                 flags.colorscheme));
+    throw UsageError(
+        fmt::format("--colorscheme: unknown scheme '{}' (OpenSCAD's: Cornfield, Metallic, Sunset, "
+                    "Starnight, BeforeDawn, Nature, DeepOcean, Solarized, Tomorrow, Tomorrow "
+                    "Night, Monotone)",
+                    flags.colorscheme));
 }
 
 std::optional<std::pair<Color, Color>> colorscheme_colors(const std::string& name) {
   for (const Scheme& s : kSchemes) {
     bool same = s.name.size() == name.size();
     for (size_t i = 0; same && i < name.size(); ++i)
-      same = std::tolower(static_cast<unsigned char>(s.name[i])) == std::tolower(static_cast<unsigned char>(name[i]));
+      same = std::tolower(static_cast<unsigned char>(s.name[i])) ==
+             std::tolower(static_cast<unsigned char>(name[i]));
     if (same) return std::pair{from_hex(s.background), from_hex(s.face)};
   }
   return std::nullopt;
@@ -257,10 +265,12 @@ std::optional<std::pair<Color, Color>> colorscheme_colors(const std::string& nam
 void parse_camera(const std::string& text, Camera& c) {
   const std::string expected = "six numbers EYE_X,EYE_Y,EYE_Z,CENTER_X,CENTER_Y,CENTER_Z";
   const std::vector<double> v = parse_numbers(text, "--camera", expected);
-  if (v.size() != 6) throw UsageError(fmt::format("--camera: expected {}, found {} numbers", expected, v.size()));
+  if (v.size() != 6)
+    throw UsageError(fmt::format("--camera: expected {}, found {} numbers", expected, v.size()));
   c.eye = {v[0], v[1], v[2]};
   c.center = {v[3], v[4], v[5]};
-  if (!(dot(c.center - c.eye, c.center - c.eye) > 0)) throw UsageError("--camera: the eye and the centre must differ");
+  if (!(dot(c.center - c.eye, c.center - c.eye) > 0))
+    throw UsageError("--camera: the eye and the centre must differ");
   c.up = z_up_for(c.eye, c.center);
 }
 
@@ -303,7 +313,8 @@ Camera choose_camera(const Scene& scene, double aspect, const CameraFlags& flags
   } else if (!scene.camera().present && is_scad(flags.scene_path)) {
     if (const std::optional<Viewpoint> vp = model_viewpoint(flags.scene_path)) {
       if (!(vp->vpd > 0) || !(vp->vpf > 0 && vp->vpf < 180))
-        throw UsageError(fmt::format("{}: $vpd must be positive and $vpf between 0 and 180", flags.scene_path));
+        throw UsageError(
+            fmt::format("{}: $vpd must be positive and $vpf between 0 and 180", flags.scene_path));
       Camera c = openscad_gimbal_camera(vp->vpt, vp->vpr, vp->vpd);
       c.fov = vp->vpf;
       chosen = c;

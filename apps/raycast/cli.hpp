@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <optional>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "raycast/scene.hpp"
@@ -45,10 +45,10 @@ void parse_camera(const std::string& text, Camera& c);
 
 /// The view flags shared by render, edges and view (camera_flags.cpp).
 struct CameraFlags {
-  std::string camera;      // --camera: EYE,CENTER (6 numbers) or OpenSCAD's gimbal TRANSLATE,ROTATE,DIST (7)
-  std::string projection;  // --projection perspective|ortho|p|o ("" = as the camera says)
-  double fov = 0;          // --fov DEG (0 = as the camera says; 22.5 for .scad/.csg, else 45)
-  bool viewall = false;    // --viewall: back off until the model's bounding sphere fits
+  std::string camera;       // --camera: EYE,CENTER (6 numbers) or OpenSCAD's gimbal TRANSLATE,ROTATE,DIST (7)
+  std::string projection;   // --projection perspective|ortho|p|o ("" = as the camera says)
+  double fov = 0;           // --fov DEG (0 = as the camera says; 22.5 for .scad/.csg, else 45)
+  bool viewall = false;     // --viewall: back off until the model's bounding sphere fits
   bool autocenter = false;  // --autocenter: look at the centre of the model's box
   std::string colorscheme;  // --colorscheme: OpenSCAD's scheme name ("" = raycast's colours)
   std::string scene_path;   // the scene file: .scad/.csg take OpenSCAD's habits

@@ -126,8 +126,8 @@ void run_bench(const BenchOptions& opt) {
   }
   fmt::print("scene {}: {} primitives, {}x{}, {} threads, median of {}\n", opt.scene, scene.primitive_count(),
              width, height, threads, opt.repeat);
-  fmt::print("  load {:.1f} ms (BVH build {:.1f} ms), peak resident memory {:.1f} MiB after it\n", load_s * 1e3,
-             stats.bvh_build_ms, load_peak_mb);
+  fmt::print("  load {:.1f} ms (BVH build {:.1f} ms), peak resident memory {:.1f} MiB after it\n",
+             load_s * 1e3, stats.bvh_build_ms, load_peak_mb);
   fmt::print("  primary rays (first hit): {:.3f} s, {:.2f} Mrays/s, {:.1f} % hit\n", cast, mrays,
              100.0 * static_cast<double>(hit_count) / static_cast<double>(rays.size()));
   fmt::print("  frame (shading, shadows, depth {}): {:.3f} s, {} rays, {:.2f} Mrays/s\n", opt.max_depth,

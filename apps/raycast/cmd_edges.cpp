@@ -132,7 +132,8 @@ void add_edges_command(CLI::App& app) {
   cmd->add_flag("--verbose", opt->verbose, "Print a summary on stderr");
   cmd->add_flag("--json", opt->json, "Print a JSON summary");
   // Choices: words in --help, checked before the command runs (cli_errors.hpp).
-  choices(cmd->get_option("--projection"), {"perspective", "ortho", "p", "o", "orthogonal"});  // OpenSCAD spells them p, o
+  choices(cmd->get_option("--projection"),
+          {"perspective", "ortho", "p", "o", "orthogonal"});  // OpenSCAD spells them p, o
   choices(cmd->get_option("--hidden"), {"none", "dashed"});
   choices(cmd->get_option("--method"), {"coherent", "per-pixel"});
   cmd->callback([opt] { run_edges(*opt); });

@@ -20,7 +20,6 @@
 #include "cli.hpp"
 #include "sdl_library.hpp"
 
-
 namespace raycast::cli {
 
 namespace {

@@ -138,7 +138,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "Print a JSON summary");
   cmd->add_flag("--quiet", opt->quiet, "No progress bar");
   // Choices: words in --help, checked before the command runs (cli_errors.hpp).
-  choices(cmd->get_option("--projection"), {"perspective", "ortho", "p", "o", "orthogonal"});  // OpenSCAD spells them p, o
+  choices(cmd->get_option("--projection"),
+          {"perspective", "ortho", "p", "o", "orthogonal"});  // OpenSCAD spells them p, o
   choices(cmd->get_option("--shadows"), {"on", "off"});
   choices(cmd->get_option("--aa"), {"none", "grid", "jitter", "adaptive"});
   cmd->callback([opt] { run_render(*opt); });

@@ -22,7 +22,6 @@
 #include "progress.hpp"
 #include "sdl_library.hpp"
 
-
 namespace raycast::cli {
 
 namespace {

@@ -18,7 +18,6 @@
 #include "sdl_library.hpp"
 #include "view_worker.hpp"
 
-
 namespace raycast::cli {
 
 namespace {
@@ -458,7 +457,8 @@ void add_view_command(CLI::App& app) {
   cmd->add_flag("--still", opt->still, "Benchmark: time each refinement level of a view at rest, then exit");
   cmd->add_flag("--json", opt->json, "Benchmark: print the figures as JSON");
   // Choices: words in --help, checked before the command runs (cli_errors.hpp).
-  choices(cmd->get_option("--projection"), {"perspective", "ortho", "p", "o", "orthogonal"});  // OpenSCAD spells them p, o
+  choices(cmd->get_option("--projection"),
+          {"perspective", "ortho", "p", "o", "orthogonal"});  // OpenSCAD spells them p, o
   cmd->callback([opt] { run_view(*opt); });
 }
 

@@ -14,11 +14,10 @@
 #include <raycast/volume.hpp>
 
 #include "cli.hpp"
-#include "sdl_library.hpp"
-#include "view_worker.hpp"
-
 #include "cli_errors.hpp"
 #include "progress.hpp"
+#include "sdl_library.hpp"
+#include "view_worker.hpp"
 
 namespace raycast::cli {
 
@@ -105,12 +104,18 @@ struct Warnings {
 
 const char* mode_name(Mode m) {
   switch (m) {
-    case Mode::kComposite: return "composite";
-    case Mode::kShaded: return "shaded";
-    case Mode::kMip: return "mip";
-    case Mode::kMinip: return "minip";
-    case Mode::kAverage: return "average";
-    case Mode::kIso: return "iso";
+    case Mode::kComposite:
+      return "composite";
+    case Mode::kShaded:
+      return "shaded";
+    case Mode::kMip:
+      return "mip";
+    case Mode::kMinip:
+      return "minip";
+    case Mode::kAverage:
+      return "average";
+    case Mode::kIso:
+      return "iso";
   }
   return "?";
 }
@@ -124,7 +129,8 @@ const char* mode_name(Mode m) {
 // quarter of the size (with twice the step), once it stops at half, then at
 // full size. With frames > 0: that many full-size frames of an orbit of one
 // degree a frame, without waiting for input, and the frame rate printed.
-void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::string& name, int frames, bool json) {
+void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::string& name, int frames,
+          bool json) {
   const SdlSession session("volume");
   const int width = ro.width, height = ro.height;
   std::unique_ptr<SDL_Window, SdlDeleter> window(sdl().CreateWindow(
@@ -141,9 +147,9 @@ void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::st
     const int div = 1 << (kLevels - 1 - l);
     tw[static_cast<size_t>(l)] = std::max(1, width / div);
     th[static_cast<size_t>(l)] = std::max(1, height / div);
-    textures[static_cast<size_t>(l)].reset(sdl().CreateTexture(renderer.get(), SDL_PIXELFORMAT_RGBA32,
-                                                               SDL_TEXTUREACCESS_STREAMING,
-                                                               tw[static_cast<size_t>(l)], th[static_cast<size_t>(l)]));
+    textures[static_cast<size_t>(l)].reset(
+        sdl().CreateTexture(renderer.get(), SDL_PIXELFORMAT_RGBA32, SDL_TEXTUREACCESS_STREAMING,
+                            tw[static_cast<size_t>(l)], th[static_cast<size_t>(l)]));
     if (!textures[static_cast<size_t>(l)])
       throw Error(fmt::format("volume: cannot make a texture: {}", sdl().GetError()));
   }
@@ -152,7 +158,8 @@ void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::st
   size_t preset = 0;
   for (size_t p = 0; p < presets.size(); ++p)
     if (presets[p] == ro.tf.name) preset = p;
-  const Mode modes[] = {Mode::kComposite, Mode::kShaded, Mode::kMip, Mode::kMinip, Mode::kAverage, Mode::kIso};
+  const Mode modes[] = {Mode::kComposite, Mode::kShaded,  Mode::kMip,
+                        Mode::kMinip,     Mode::kAverage, Mode::kIso};
   const auto [vmin, vmax] = vol.range();
   if (!(ro.window > 0)) {
     ro.window = std::max(1e-30, static_cast<double>(vmax) - vmin);
@@ -266,8 +273,8 @@ void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::st
     if (since >= 0.5 || level == kLevels - 1) {
       const std::string title = fmt::format(
           "raycast volume: {} — {} {} — {:.0f} ms a frame at {}x{}{} — window {:.4g} level {:.4g}{}", name,
-          mode_name(r.mode), r.mode == Mode::kComposite || r.mode == Mode::kShaded ? presets[preset] : "", last_ms,
-          r.width, r.height, level == kLevels - 1 ? "" : " (refining)", ro.window, ro.level,
+          mode_name(r.mode), r.mode == Mode::kComposite || r.mode == Mode::kShaded ? presets[preset] : "",
+          last_ms, r.width, r.height, level == kLevels - 1 ? "" : " (refining)", ro.window, ro.level,
           r.mode == Mode::kIso ? fmt::format(" iso {:.4g}", ro.iso) : "");
       sdl().SetWindowTitle(window.get(), title.c_str());
       title_time = Clock::now();
@@ -277,10 +284,14 @@ void play(const Volume& vol, RenderOptions ro, const Camera& home, const std::st
   if (g_interrupted) throw Error("interrupted");
   if (frames > 0) {
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    const nlohmann::ordered_json j{{"frames", frames},       {"seconds", seconds},
-                                   {"fps", frames / seconds}, {"ms_per_frame", 1e3 * seconds / frames},
-                                   {"width", width},          {"height", height},
-                                   {"mode", mode_name(ro.mode)}, {"samples", samples},
+    const nlohmann::ordered_json j{{"frames", frames},
+                                   {"seconds", seconds},
+                                   {"fps", frames / seconds},
+                                   {"ms_per_frame", 1e3 * seconds / frames},
+                                   {"width", width},
+                                   {"height", height},
+                                   {"mode", mode_name(ro.mode)},
+                                   {"samples", samples},
                                    {"window", true}};
     if (json)
       fmt::print("{}\n", j.dump(2));
@@ -301,11 +312,13 @@ void run_volume(const VolumeCliOptions& opt) {
   if (opt.threads < 0) throw UsageError("volume: --threads: expected a positive count");
   if (opt.frames < 0) throw UsageError("volume: --frames: expected a positive count");
   if (opt.frames > 0 && !opt.json && !opt.play)
-    throw UsageError("volume: --frames N is the benchmark mode: give --json (or --play to see it in the window)");
+    throw UsageError(
+        "volume: --frames N is the benchmark mode: give --json (or --play to see it in the window)");
   if (opt.play && (!opt.output.empty() || !opt.values.empty() || !opt.depth.empty() || !opt.slice.empty() ||
                    opt.measure || !opt.view.empty()))
-    throw UsageError("volume: --play draws in a window: -o, --values, --depth, --slice, --view and --measure are "
-                     "for still pictures");
+    throw UsageError(
+        "volume: --play draws in a window: -o, --values, --depth, --slice, --view and --measure are "
+        "for still pictures");
   if (opt.step < 0 || !std::isfinite(opt.step))
     throw UsageError("volume: --step: expected a positive length in mm");
   if (opt.window && !(*opt.window > 0)) throw UsageError("volume: --window: expected a positive width");
@@ -549,9 +562,10 @@ void add_volume_command(CLI::App& app) {
   auto opt = std::make_shared<VolumeCliOptions>();
   CLI::App* cmd =
       app.add_subcommand("volume", "Render, slice and measure CT / MRI scans (volume ray casting)");
-  cmd->add_option("input", opt->input,
-                  "A scan: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, a folder holding one DICOM series (or raw with "
-                  "--raw-size)");
+  cmd->add_option(
+      "input", opt->input,
+      "A scan: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, a folder holding one DICOM series (or raw with "
+      "--raw-size)");
   cmd->add_option("--phantom", opt->phantom,
                   "Use the 3-D Shepp-Logan phantom of N^3 voxels instead of a file");
   cmd->add_option("--raw-size", opt->raw_size, "Raw voxels: NXxNYxNZ");
@@ -591,9 +605,10 @@ void add_volume_command(CLI::App& app) {
   cmd->add_option("--density", opt->density, "With --measure: density in g/cm^3 for a mass");
   cmd->add_option("--tolerance", opt->tolerance,
                   "With --measure: relative tolerance of the quadrature (default 1e-3)");
-  cmd->add_flag("--play", opt->play,
-                "Open a window: drag or arrows orbit, wheel or +/- zoom, M mode, 1/2/3 or T presets, [ ] window, "
-                ", . level, I/K iso, R home, Esc quit");
+  cmd->add_flag(
+      "--play", opt->play,
+      "Open a window: drag or arrows orbit, wheel or +/- zoom, M mode, 1/2/3 or T presets, [ ] window, "
+      ", . level, I/K iso, R home, Esc quit");
   cmd->add_flag("--json", opt->json, "Print JSON");
   cmd->add_flag("--verbose", opt->verbose, "Say more");
   cmd->add_flag("--quiet", opt->quiet, "Say less");

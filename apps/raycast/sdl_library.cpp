@@ -1,9 +1,9 @@
 #include "sdl_library.hpp"
 
 #include <dlfcn.h>
-#include <cstdlib>
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <raycast/error.hpp>
 
 namespace raycast::cli {
